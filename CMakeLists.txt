@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.22)
+project(dd_opt VERSION 0.1.0 DESCRIPTION "Domain-decomposed quasi-Newton optimization on meshes" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DD_OPT_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(DD_OPT_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
+option(DD_OPT_BUILD_APPS "Build the problems, the dd_opt command-line tool and the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(DD_OPT_WITH_CERES_TESTS "Build the Ceres reference checks" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(dd_optDependencies)
+
+# ---- The generic library: header-only, one exported target --------------------------------
+add_library(dd_opt INTERFACE)
+add_library(dd_opt::dd_opt ALIAS dd_opt)
+target_include_directories(dd_opt INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(dd_opt INTERFACE cxx_std_20)
+target_link_libraries(dd_opt INTERFACE
+  Eigen3::Eigen TBB::tbb CHOLMOD::CHOLMOD METIS::METIS nlohmann_json::nlohmann_json)
+
+include(dd_optInstall)
+
+if(DD_OPT_BUILD_APPS)
+  add_subdirectory(problems)
+  add_subdirectory(apps)
+  add_subdirectory(bench)
+endif()
+if(DD_OPT_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(DD_OPT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,4 @@
+# Concrete problems built on the generic library. Each folder is one library target.
+add_subdirectory(mesh)
+add_subdirectory(isotropic)
+add_subdirectory(elastodynamics)
