@@ -1,1 +1,1 @@
-# core library tests
+dd_opt_add_test(test_core SOURCES test_assembly.cpp)

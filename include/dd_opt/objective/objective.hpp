@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// What the solvers need from a problem. `ElementObjective` (assembly/element_objective.hpp)
+/// models these concepts for any sum of element energies; users may also model them directly.
+///
+/// Conventions shared by every solver:
+/// - `x`, gradients and directions are vectors of `num_dofs()` values;
+/// - `value` may be `+inf` (or NaN) at an infeasible point: line searches reject such trials;
+/// - gradients are *projected*: entries of fixed DOFs are zero, so every direction a solver
+///   builds leaves fixed DOFs where they are;
+/// - Hessians are symmetric positive semi-definite approximations, stored as the **lower
+///   triangle** of a column-major sparse matrix whose pattern never changes
+///   (`hessian_pattern()`); rows and columns of fixed DOFs are those of the identity.
+
+#include "dd_opt/core/types.hpp"
+
+#include <concepts>
+
+namespace dd_opt {
+
+template <class P>
+concept Objective = requires(const P& p, const Vector& x, Vector& g) {
+  { p.num_dofs() } -> std::convertible_to<Index>;
+  { p.value(x) } -> std::convertible_to<double>;
+  { p.value_gradient(x, g) } -> std::convertible_to<double>;
+};
+
+template <class P>
+concept SecondOrderObjective = Objective<P> && requires(const P& p, const Vector& x, Vector& g, SparseMatrix& H) {
+  { p.value_gradient_hessian(x, g, H) } -> std::convertible_to<double>;
+  { p.hessian_pattern() } -> std::convertible_to<const SparseMatrix&>;
+};
+
+/// The objective bounds how far a step may go before leaving the feasible set.
+template <class P>
+concept HasStepBound = requires(const P& p, const Vector& x) {
+  { p.max_feasible_step(x, x) } -> std::convertible_to<double>;
+};
+
+/// y = A x for a symmetric matrix of which only the lower triangle is stored.
+inline void symmetric_lower_multiply(const SparseMatrix& lower, const Vector& x, Vector& y) {
+  y.noalias() = lower.template selfadjointView<Eigen::Lower>() * x;
+}
+
+/// The full symmetric matrix of a lower-triangular one (for tests and small problems).
+inline SparseMatrix symmetric_from_lower(const SparseMatrix& lower) {
+  SparseMatrix full = lower.template selfadjointView<Eigen::Lower>();
+  return full;
+}
+
+}  // namespace dd_opt
