@@ -3,39 +3,11 @@
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
+#include "spring_net.hpp"
 
 using namespace dd_opt;
+using test_support::Springs;
 
-namespace {
-// Zero-length-free spring between two 2D nodes: ½ k (‖xa − xb‖ − L)².
-struct Springs {
-  static constexpr int kNodes = 2;
-  static constexpr int kDofsPerNode = 2;
-  std::vector<std::array<Index, 2>> edges;
-  std::vector<double> rest;
-  double k = 1.0;
-  Index num_elements() const { return Index(edges.size()); }
-  std::array<Index, 2> element_nodes(Index e) const { return edges[e]; }
-  double eval(Index e, const LocalVector<2, 2>& x, LocalVector<2, 2>* g, LocalMatrix<2, 2>* H) const {
-    const Eigen::Vector2d d = x.head<2>() - x.tail<2>();
-    const double l = d.norm(), s = l - rest[e];
-    const Eigen::Vector2d u = d / l;
-    if (g) { g->head<2>() = k * s * u; g->tail<2>() = -k * s * u; }
-    if (H) {
-      Eigen::Matrix2d B = k * u * u.transpose() + k * std::max(s, 0.0) / l * (Eigen::Matrix2d::Identity() - u * u.transpose());
-      *H << B, -B, -B, B;
-    }
-    return 0.5 * k * s * s;
-  }
-  void exact_hessian(Index e, const LocalVector<2, 2>& x, LocalMatrix<2, 2>& H) const {
-    const Eigen::Vector2d d = x.head<2>() - x.tail<2>();
-    const double l = d.norm(), s = l - rest[e];
-    const Eigen::Vector2d u = d / l;
-    Eigen::Matrix2d B = k * u * u.transpose() + k * s / l * (Eigen::Matrix2d::Identity() - u * u.transpose());
-    H << B, -B, -B, B;
-  }
-};
-}  // namespace
 
 TEST_CASE("assembly matches a dense reference and is thread-count independent") {
   const int n = 6;

@@ -1,0 +1,125 @@
+#pragma once
+/// @file
+/// Backtracking line search with the Armijo condition, clamped to the feasible step.
+///
+/// From a start step α₀ (chosen by the solver: 1, or a quadratic-model step), the trial step is
+/// first clamped to `feasible_step_fraction × t_max`, where `t_max` is the objective's largest
+/// feasible step along p (objectives with a `max_feasible_step` hook, e.g. non-inverting
+/// distortion energies). Then α is multiplied by `shrink` until
+///
+///     E(x + α p) ≤ E(x) + armijo · α · gᵀp      and E(x + α p) is finite,
+///
+/// at most `max_evaluations` trials. With `armijo = 0` (the DOT default) any non-increase is
+/// accepted, as in the original DOT code.
+///
+/// Close to a minimum the decrease predicted along p falls below the rounding error of E itself
+/// and energy comparisons become meaningless. A trial whose energy is within
+/// `roundoff_tolerance · max(1, |E(x)|)` of E(x) is therefore also accepted when its gradient
+/// norm is smaller than at x (one extra gradient evaluation, only in that regime).
+
+#include "dd_opt/objective/objective.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace dd_opt {
+
+struct LineSearchOptions {
+  double armijo = 0.0;                   ///< sufficient-decrease constant c₁ ∈ [0, 1)
+  double shrink = 0.5;                   ///< step reduction factor ∈ (0, 1)
+  int max_evaluations = 64;              ///< energy trials per line search
+  double feasible_step_fraction = 0.9;   ///< fraction of the max feasible step tried first ∈ (0, 1]
+  double roundoff_tolerance = 1e-13;     ///< relative energy band treated as rounding noise (0 = off)
+
+  bool validate(std::string* error) const {
+    auto fail = [&](const char* m) { if (error) *error = m; return false; };
+    if (!(armijo >= 0.0 && armijo < 1.0)) return fail("line_search.armijo must be in [0, 1)");
+    if (!(shrink > 0.0 && shrink < 1.0)) return fail("line_search.shrink must be in (0, 1)");
+    if (max_evaluations < 1) return fail("line_search.max_evaluations must be >= 1");
+    if (!(feasible_step_fraction > 0.0 && feasible_step_fraction <= 1.0))
+      return fail("line_search.feasible_step_fraction must be in (0, 1]");
+    if (!(roundoff_tolerance >= 0.0 && roundoff_tolerance < 1e-3))
+      return fail("line_search.roundoff_tolerance must be in [0, 1e-3)");
+    return true;
+  }
+};
+
+enum class LineSearchStatus {
+  kSuccess,
+  kNotDescent,       ///< gᵀp ≥ 0: p is not a descent direction
+  kMaxEvaluations,   ///< no acceptable step within max_evaluations trials
+  kNoFeasibleStep,   ///< the feasible step bound is 0 (already on the boundary)
+};
+
+struct LineSearchResult {
+  LineSearchStatus status = LineSearchStatus::kSuccess;
+  double step = 0.0;            ///< accepted α (0 on failure)
+  double value = 0.0;           ///< E(x + α p) (E(x) on failure)
+  int evaluations = 0;          ///< energy trials
+  bool accepted_by_gradient = false;  ///< accepted in the rounding-noise band on a smaller gradient
+  double max_feasible_step = std::numeric_limits<double>::infinity();
+  std::string message;
+  bool ok() const { return status == LineSearchStatus::kSuccess; }
+};
+
+/// Searches along `p` from `x` (energy `f0`, gradient `g0`), writing the accepted point into
+/// `x_new`. On failure `x_new == x`.
+template <Objective P>
+LineSearchResult backtracking_line_search(const P& objective, const Vector& x, double f0, const Vector& g0,
+                                          const Vector& p, double initial_step, const LineSearchOptions& options,
+                                          Vector& x_new) {
+  LineSearchResult result;
+  result.value = f0;
+  const double slope = g0.dot(p);
+  if (!(slope < 0.0)) {
+    result.status = LineSearchStatus::kNotDescent;
+    result.message = "direction is not a descent direction (g'p = " + std::to_string(slope) + ")";
+    x_new = x;
+    return result;
+  }
+  double alpha = initial_step;
+  if constexpr (HasStepBound<P>) {
+    result.max_feasible_step = objective.max_feasible_step(x, p);
+    if (!(result.max_feasible_step > 0.0)) {
+      result.status = LineSearchStatus::kNoFeasibleStep;
+      result.message = "the feasible step along the direction is 0";
+      x_new = x;
+      return result;
+    }
+    alpha = std::min(alpha, options.feasible_step_fraction * result.max_feasible_step);
+  }
+  const double noise = options.roundoff_tolerance * std::max(1.0, std::abs(f0));
+  const double g0_norm_sq = g0.squaredNorm();
+  bool gradient_tried = false;
+  for (int k = 0; k < options.max_evaluations; ++k) {
+    x_new = x + alpha * p;
+    const double f = objective.value(x_new);
+    ++result.evaluations;
+    if (std::isfinite(f) && f <= f0 + options.armijo * alpha * slope) {
+      result.step = alpha;
+      result.value = f;
+      return result;
+    }
+    if (!gradient_tried && std::isfinite(f) && std::abs(f - f0) <= noise) {
+      gradient_tried = true;  // once per search: the first trial inside the noise band
+      Vector g_trial;
+      objective.value_gradient(x_new, g_trial);
+      if (g_trial.squaredNorm() < g0_norm_sq) {
+        result.step = alpha;
+        result.value = f;
+        result.accepted_by_gradient = true;
+        return result;
+      }
+    }
+    alpha *= options.shrink;
+  }
+  result.status = LineSearchStatus::kMaxEvaluations;
+  result.message = "no acceptable step in " + std::to_string(options.max_evaluations) +
+                   " trials (last step " + std::to_string(alpha / options.shrink) + ")";
+  x_new = x;
+  return result;
+}
+
+}  // namespace dd_opt

@@ -1,0 +1,149 @@
+#pragma once
+/// @file
+/// Initial inverse-Hessian operators H₀⁻¹ for L-BFGS — the plug DOT is built on.
+///
+/// An operator `Op` for objective type `P` provides:
+///
+///     LinearSolverStatus prepare(const P& objective, const Vector& x0, PhaseTimes& t);  // at solve start
+///     void apply(const Vector& q, Vector& r, PhaseTimes& t);   // r = H₀⁻¹ q
+///     void update(const Vector& s, const Vector& y);           // after each accepted pair
+///     std::string name() const;
+///     const SparseMatrix* model_hessian() const;  // lower-triangular matrix B for the initial step
+///                                                 // α₀ = −gᵀp / pᵀBp, or nullptr
+///     int factorizations() const;
+///
+/// `apply` must map vectors that vanish on fixed DOFs to vectors that vanish on them.
+
+#include "dd_opt/linear/sparse_cholesky.hpp"
+#include "dd_opt/solvers/descent_loop.hpp"
+
+#include <algorithm>
+#include <string>
+
+namespace dd_opt {
+
+/// H₀⁻¹ = γ I with γ = sᵀy / yᵀy of the newest pair (1 before the first pair): plain L-BFGS.
+class ScaledIdentityInverse {
+ public:
+  template <class P>
+  LinearSolverStatus prepare(const P&, const Vector&, PhaseTimes&) {
+    gamma_ = 1.0;
+    return LinearSolverStatus::kSuccess;
+  }
+  void apply(const Vector& q, Vector& r, PhaseTimes&) const { r = gamma_ * q; }
+  void update(const Vector& s, const Vector& y) {
+    const double yy = y.squaredNorm();
+    const double sy = s.dot(y);
+    if (yy > 0.0 && sy > 0.0) gamma_ = sy / yy;
+  }
+  std::string name() const { return "scaled-identity"; }
+  const SparseMatrix* model_hessian() const { return nullptr; }
+  int factorizations() const { return 0; }
+
+ private:
+  double gamma_ = 1.0;
+};
+
+/// H₀ = a fixed SPD matrix, factorized once (e.g. M + h²L for L-BFGS-PD). With `components = D`
+/// the matrix is n×n and is applied to each of the D interleaved coordinates of the node-major
+/// DOF vector (one factorization, D back-solves).
+class FixedMatrixInverse {
+ public:
+  FixedMatrixInverse(SparseMatrix lower, int components = 1,
+                     LinearSolverType type = LinearSolverType::kCholmodSupernodal)
+      : matrix_(std::move(lower)), components_(components), solver_(type) {}
+
+  /// Replaces the matrix (e.g. after the fixed set changed); refactorized at the next prepare.
+  void set_matrix(SparseMatrix lower) {
+    matrix_ = std::move(lower);
+    factorized_ = false;
+  }
+
+  template <class P>
+  LinearSolverStatus prepare(const P& objective, const Vector&, PhaseTimes& t) {
+    if (matrix_.rows() * components_ != objective.num_dofs()) return LinearSolverStatus::kInvalidInput;
+    if (factorized_) return LinearSolverStatus::kSuccess;
+    detail::Stopwatch sw;
+    const LinearSolverStatus s = solver_.compute(matrix_);
+    t.factorization += sw.seconds();
+    ++factorizations_;
+    factorized_ = s == LinearSolverStatus::kSuccess;
+    return s;
+  }
+  void apply(const Vector& q, Vector& r, PhaseTimes&) {
+    if (components_ == 1) {
+      solver_.solve(q, r);
+      return;
+    }
+    const Eigen::Index n = matrix_.rows();
+    r.resize(q.size());
+    Vector qc(n), rc(n);
+    for (int c = 0; c < components_; ++c) {
+      for (Eigen::Index i = 0; i < n; ++i) qc[i] = q[i * components_ + c];
+      solver_.solve(qc, rc);
+      for (Eigen::Index i = 0; i < n; ++i) r[i * components_ + c] = rc[i];
+    }
+  }
+  void update(const Vector&, const Vector&) {}
+  std::string name() const { return "fixed-matrix"; }
+  const SparseMatrix* model_hessian() const { return nullptr; }
+  int factorizations() const { return factorizations_; }
+
+ private:
+  SparseMatrix matrix_;
+  int components_;
+  SparseCholesky solver_;
+  bool factorized_ = false;
+  int factorizations_ = 0;
+};
+
+/// When a lagged Hessian is (re)computed.
+enum class HessianRefresh {
+  kEverySolve,  ///< at the start point of every solve (default)
+  kManual,      ///< only when `refresh()` is called (e.g. at the end of each time step)
+};
+
+/// H₀ = the PSD-projected Hessian at a lagged point, factorized once per refresh (L-BFGS-H).
+template <SecondOrderObjective P>
+class LaggedHessianInverse {
+ public:
+  explicit LaggedHessianInverse(HessianRefresh refresh = HessianRefresh::kEverySolve,
+                                LinearSolverType type = LinearSolverType::kCholmodSupernodal)
+      : refresh_(refresh), solver_(type) {}
+
+  /// Evaluates and factorizes the Hessian at `x` now.
+  LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t) {
+    {
+      detail::Stopwatch sw;
+      objective.value_gradient_hessian(x, scratch_, H_);
+      t.hessian += sw.seconds();
+    }
+    detail::Stopwatch sw;
+    const LinearSolverStatus s = analyzed_ ? solver_.factorize(H_) : solver_.compute(H_);
+    analyzed_ = true;
+    t.factorization += sw.seconds();
+    ++factorizations_;
+    valid_ = s == LinearSolverStatus::kSuccess;
+    return s;
+  }
+  LinearSolverStatus prepare(const P& objective, const Vector& x0, PhaseTimes& t) {
+    if (refresh_ == HessianRefresh::kEverySolve || !valid_) return refresh(objective, x0, t);
+    return LinearSolverStatus::kSuccess;
+  }
+  void apply(const Vector& q, Vector& r, PhaseTimes&) { solver_.solve(q, r); }
+  void update(const Vector&, const Vector&) {}
+  std::string name() const { return "lagged-hessian"; }
+  const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }
+  int factorizations() const { return factorizations_; }
+
+ private:
+  HessianRefresh refresh_;
+  SparseCholesky solver_;
+  SparseMatrix H_;
+  Vector scratch_;
+  bool analyzed_ = false;
+  bool valid_ = false;
+  int factorizations_ = 0;
+};
+
+}  // namespace dd_opt

@@ -1,0 +1,144 @@
+#pragma once
+/// @file
+/// L-BFGS with a pluggable initial inverse Hessian (initial_inverse_hessian.hpp): plain L-BFGS
+/// (scaled identity), L-BFGS-PD (a fixed matrix), L-BFGS-H (lagged Hessian), and DOT (a
+/// domain-decomposed lagged Hessian, decomposition/dot.hpp) are all this solver.
+///
+/// Per iteration: the two-loop recursion around H₀⁻¹, a descent check (gᵀp < 0; otherwise the
+/// history is dropped and the direction recomputed from H₀⁻¹ alone, then −g), the shared line
+/// search, and the new pair (s, y) stored only if sᵀy > 0. The history is cleared at the start
+/// of every solve.
+
+#include "dd_opt/solvers/descent_loop.hpp"
+#include "dd_opt/solvers/initial_inverse_hessian.hpp"
+
+#include <algorithm>
+#include <deque>
+
+namespace dd_opt {
+
+/// How the line search's first trial step is chosen.
+enum class InitialStep {
+  kUnit,            ///< α₀ = 1
+  kQuadraticModel,  ///< α₀ = clamp(−gᵀp / pᵀBp, min, max) with B the operator's model Hessian (DOT)
+};
+
+struct LbfgsOptions : SolverOptions {
+  int history = 5;                     ///< number of (s, y) pairs kept
+  InitialStep initial_step = InitialStep::kUnit;
+  double model_step_min = 0.1;         ///< clamp of the quadratic-model step
+  double model_step_max = 1.0;
+
+  bool validate(std::string* error) const {
+    if (!SolverOptions::validate(error)) return false;
+    auto fail = [&](const char* m) { if (error) *error = m; return false; };
+    if (history < 0) return fail("history must be >= 0");
+    if (!(model_step_min > 0.0 && model_step_min <= model_step_max)) return fail("need 0 < model_step_min <= model_step_max");
+    return true;
+  }
+};
+
+namespace detail {
+template <Objective P, class Op>
+class LbfgsDirection {
+ public:
+  LbfgsDirection(Op& op, const LbfgsOptions& options) : op_(op), options_(options) {}
+
+  void begin(const P& objective, const Vector& x, const Vector&, PhaseTimes& t) {
+    pairs_.clear();
+    prepare_status_ = op_.prepare(objective, x, t);
+  }
+
+  DirectionStatus direction(const P&, const Vector&, double, const Vector& g, Vector& p, PhaseTimes& t) {
+    if (prepare_status_ != LinearSolverStatus::kSuccess)
+      return {false, TerminationType::kLinearSolverFailed,
+              "initial inverse Hessian (" + op_.name() + "): " + std::string(to_string(prepare_status_))};
+    Stopwatch sw;
+    two_loop(g, p, t);
+    const double gp = g.dot(p);
+    if (!(gp < 0.0) && !pairs_.empty()) {
+      pairs_.clear();
+      two_loop(g, p, t);
+    }
+    if (!(g.dot(p) < 0.0)) p = -g;  // the initial operator itself failed to give descent
+    DirectionStatus status;
+    status.initial_step = initial_step(g, p);
+    t.direction += sw.seconds() ;
+    return status;
+  }
+
+  void accepted(const Vector& s, const Vector& y) {
+    const double sy = s.dot(y);
+    op_.update(s, y);
+    if (options_.history == 0 || !(sy > 0.0)) return;
+    pairs_.push_back({s, y, 1.0 / sy});
+    if (static_cast<int>(pairs_.size()) > options_.history) pairs_.pop_front();
+  }
+
+  bool restart() {
+    if (pairs_.empty()) return false;
+    pairs_.clear();
+    return true;
+  }
+
+ private:
+  struct Pair {
+    Vector s, y;
+    double rho;
+  };
+
+  void two_loop(const Vector& g, Vector& p, PhaseTimes& t) {
+    q_ = -g;
+    alpha_.resize(pairs_.size());
+    for (std::size_t k = pairs_.size(); k-- > 0;) {
+      alpha_[k] = pairs_[k].rho * pairs_[k].s.dot(q_);
+      q_.noalias() -= alpha_[k] * pairs_[k].y;
+    }
+    op_.apply(q_, p, t);
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      const double beta = pairs_[k].rho * pairs_[k].y.dot(p);
+      p.noalias() += (alpha_[k] - beta) * pairs_[k].s;
+    }
+  }
+
+  double initial_step(const Vector& g, const Vector& p) {
+    if (options_.initial_step != InitialStep::kQuadraticModel) return 1.0;
+    const SparseMatrix* B = op_.model_hessian();
+    if (!B) return 1.0;
+    symmetric_lower_multiply(*B, p, Bp_);
+    const double curvature = p.dot(Bp_);
+    if (!(curvature > 0.0)) return options_.model_step_max;
+    return std::clamp(-g.dot(p) / curvature, options_.model_step_min, options_.model_step_max);
+  }
+
+  Op& op_;
+  const LbfgsOptions& options_;
+  std::deque<Pair> pairs_;
+  std::vector<double> alpha_;
+  Vector q_, Bp_;
+  LinearSolverStatus prepare_status_ = LinearSolverStatus::kNotAnalyzed;
+};
+}  // namespace detail
+
+/// Minimizes `objective` from `x` (overwritten) by L-BFGS with initial inverse Hessian `op`.
+/// `op` keeps its state between solves (e.g. a lagged factorization refreshed manually).
+template <Objective P, class Op>
+SolverSummary solve_lbfgs(const P& objective, Vector& x, Op& op, const LbfgsOptions& options = {},
+                          std::string name = "") {
+  std::string error;
+  if (!options.validate(&error)) {
+    SolverSummary s;
+    s.solver = name.empty() ? "L-BFGS(" + op.name() + ")" : name;
+    s.termination = TerminationType::kInvalidOptions;
+    s.message = error;
+    return s;
+  }
+  const int factorizations_before = op.factorizations();
+  detail::LbfgsDirection<P, Op> strategy(op, options);
+  SolverSummary summary =
+      run_descent_loop(objective, x, strategy, options, name.empty() ? "L-BFGS(" + op.name() + ")" : name);
+  summary.factorizations = op.factorizations() - factorizations_before;
+  return summary;
+}
+
+}  // namespace dd_opt

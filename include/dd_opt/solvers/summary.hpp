@@ -1,0 +1,161 @@
+#pragma once
+/// @file
+/// What every solve returns: why it stopped, per-iteration records, counts and timings, with a
+/// brief and a full text report and a JSON form.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace dd_opt {
+
+enum class TerminationType {
+  kConverged,           ///< the gradient test was met
+  kMaxIterations,       ///< the iteration cap was reached first
+  kLineSearchFailed,    ///< no acceptable step along a descent direction
+  kStalled,             ///< steps no longer change the energy or the gradient (rounding floor)
+  kLinearSolverFailed,  ///< a factorization or solve failed
+  kNonFiniteValue,      ///< the energy or gradient at the start (or an accepted point) is not finite
+  kUserAbort,           ///< the callback asked to abort
+  kUserSuccess,         ///< the callback declared success
+  kInvalidOptions,      ///< the options failed validation; nothing was run
+};
+
+inline std::string_view to_string(TerminationType t) {
+  switch (t) {
+    case TerminationType::kConverged: return "converged";
+    case TerminationType::kMaxIterations: return "max_iterations";
+    case TerminationType::kLineSearchFailed: return "line_search_failed";
+    case TerminationType::kStalled: return "stalled";
+    case TerminationType::kLinearSolverFailed: return "linear_solver_failed";
+    case TerminationType::kNonFiniteValue: return "non_finite_value";
+    case TerminationType::kUserAbort: return "user_abort";
+    case TerminationType::kUserSuccess: return "user_success";
+    case TerminationType::kInvalidOptions: return "invalid_options";
+  }
+  return "unknown";
+}
+
+/// Wall-clock seconds spent in each phase of a solve (or of one iteration).
+struct PhaseTimes {
+  double gradient = 0.0;        ///< energy + gradient at accepted points
+  double hessian = 0.0;         ///< Hessian evaluation and assembly
+  double factorization = 0.0;   ///< numeric factorizations
+  double direction = 0.0;       ///< back-solves and the L-BFGS loops
+  double line_search = 0.0;     ///< trial energies and step bounds
+  double total = 0.0;
+
+  PhaseTimes& operator+=(const PhaseTimes& o) {
+    gradient += o.gradient;
+    hessian += o.hessian;
+    factorization += o.factorization;
+    direction += o.direction;
+    line_search += o.line_search;
+    total += o.total;
+    return *this;
+  }
+};
+
+/// One iteration: the state *after* the iteration's step.
+struct IterationRecord {
+  int iteration = 0;             ///< 1-based; record 0 describes the starting point
+  double energy = 0.0;
+  double gradient_norm = 0.0;    ///< ‖g‖₂ of the projected gradient
+  double step = 0.0;             ///< accepted line-search step α
+  double step_norm = 0.0;        ///< ‖α p‖₂
+  double directional_derivative = 0.0;  ///< gᵀp before the step
+  int line_search_evaluations = 0;
+  bool restarted = false;        ///< L-BFGS history was reset (non-descent direction)
+  PhaseTimes time;
+};
+
+struct SolverSummary {
+  std::string solver;  ///< name of the method
+  TerminationType termination = TerminationType::kInvalidOptions;
+  std::string message;
+  double initial_energy = 0.0;
+  double final_energy = 0.0;
+  double initial_gradient_norm = 0.0;
+  double final_gradient_norm = 0.0;
+  double gradient_target = 0.0;  ///< the absolute ‖g‖₂ target the solve stopped on
+  int iterations = 0;
+  long long line_search_evaluations = 0;
+  int factorizations = 0;
+  int restarts = 0;
+  PhaseTimes time;
+  std::vector<IterationRecord> records;  ///< records[0] = start, records[k] = after iteration k
+
+  bool converged() const {
+    return termination == TerminationType::kConverged || termination == TerminationType::kUserSuccess;
+  }
+  /// Whether the returned point is usable (it is never worse than the start).
+  bool usable() const { return termination != TerminationType::kInvalidOptions; }
+
+  std::string brief_report() const {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%s: %s after %d iterations, energy %.10g -> %.10g, |g| %.3e (target %.3e), %.3f s",
+                  solver.c_str(), std::string(to_string(termination)).c_str(), iterations, initial_energy,
+                  final_energy, final_gradient_norm, gradient_target, time.total);
+    return buf;
+  }
+
+  std::string full_report() const {
+    std::string out = brief_report() + "\n";
+    if (!message.empty()) out += "  " + message + "\n";
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "  line-search evaluations %lld, factorizations %d, restarts %d\n"
+                  "  time: gradient %.4f s, hessian %.4f s, factorization %.4f s, direction %.4f s, "
+                  "line search %.4f s, total %.4f s\n",
+                  line_search_evaluations, factorizations, restarts, time.gradient, time.hessian,
+                  time.factorization, time.direction, time.line_search, time.total);
+    out += buf;
+    out += "  iter        energy      |g|         step   ls\n";
+    for (const auto& r : records) {
+      std::snprintf(buf, sizeof buf, "  %4d  %.10e  %.3e  %.3e  %3d%s\n", r.iteration, r.energy, r.gradient_norm,
+                    r.step, r.line_search_evaluations, r.restarted ? "  (restart)" : "");
+      out += buf;
+    }
+    return out;
+  }
+
+  nlohmann::json to_json(bool with_records = true) const {
+    auto times = [](const PhaseTimes& t) {
+      return nlohmann::json{{"gradient", t.gradient}, {"hessian", t.hessian},   {"factorization", t.factorization},
+                            {"direction", t.direction}, {"line_search", t.line_search}, {"total", t.total}};
+    };
+    nlohmann::json j{{"solver", solver},
+                     {"termination", to_string(termination)},
+                     {"converged", converged()},
+                     {"message", message},
+                     {"initial_energy", initial_energy},
+                     {"final_energy", final_energy},
+                     {"initial_gradient_norm", initial_gradient_norm},
+                     {"final_gradient_norm", final_gradient_norm},
+                     {"gradient_target", gradient_target},
+                     {"iterations", iterations},
+                     {"line_search_evaluations", line_search_evaluations},
+                     {"factorizations", factorizations},
+                     {"restarts", restarts},
+                     {"time_s", times(time)}};
+    if (with_records) {
+      auto& rec = j["records"] = nlohmann::json::array();
+      for (const auto& r : records)
+        rec.push_back({{"iteration", r.iteration},
+                       {"energy", r.energy},
+                       {"gradient_norm", r.gradient_norm},
+                       {"step", r.step},
+                       {"step_norm", r.step_norm},
+                       {"directional_derivative", r.directional_derivative},
+                       {"line_search_evaluations", r.line_search_evaluations},
+                       {"restarted", r.restarted},
+                       {"time_s", times(r.time)}});
+    }
+    return j;
+  }
+};
+
+}  // namespace dd_opt

@@ -1,0 +1,70 @@
+#pragma once
+/// @file
+/// Stopping tests: DOT's characteristic-norm (CN) target, and absolute/relative gradient tests.
+
+#include "dd_opt/core/types.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace dd_opt {
+
+/// Inputs of DOT's characteristic-norm gradient target (Li et al. 2019; reference §3.5).
+struct CharacteristicNormInputs {
+  double tolerance = 1e-5;            ///< the user's CN tolerance ("1e-5 CN")
+  double tangent_frobenius_sq = 0.0;  ///< ‖C‖_F², C = ∂²Ψ/∂F² at F = I, of the reference element
+  double l_norm_sq = 0.0;             ///< ‖l‖₂², l_v = Σ_{e∋v} measure of e's facet opposite v
+  Index num_nodes = 0;                ///< n
+  Index num_fixed_nodes = 1;          ///< the original counts only node 0 as fixed: (n − 1)/n
+  double weight_sum = 1.0;            ///< Σ a_j over energy terms (1 for one elastic energy)
+  double time_step = 1.0;             ///< h; the gradient is of the h²-scaled incremental potential
+};
+
+/// The squared target on ‖∇E‖₂², exactly as the original computes it:
+///
+///     tol² · ‖C‖_F² · ‖l‖₂² · (n − n_fixed)/n · (Σ a_j)² · h⁴
+inline double characteristic_norm_target_sq(const CharacteristicNormInputs& in) {
+  if (in.num_nodes <= 0) throw std::invalid_argument("characteristic norm: num_nodes must be > 0");
+  if (!(in.tolerance > 0.0)) throw std::invalid_argument("characteristic norm: tolerance must be > 0");
+  const double free_ratio = static_cast<double>(in.num_nodes - in.num_fixed_nodes) / in.num_nodes;
+  const double h2 = in.time_step * in.time_step;
+  return in.tolerance * in.tolerance * in.tangent_frobenius_sq * in.l_norm_sq * free_ratio * in.weight_sum *
+         in.weight_sum * h2 * h2;
+}
+
+/// The same target on ‖∇E‖₂ (its square root), the form `SolverOptions::gradient_tolerance` takes.
+inline double characteristic_norm_target(const CharacteristicNormInputs& in) {
+  return std::sqrt(characteristic_norm_target_sq(in));
+}
+
+/// Gradient tests a solver stops on (any one met, after `min_iterations`).
+struct StoppingCriteria {
+  double gradient_tolerance = 1e-8;           ///< absolute: ‖g‖₂ ≤ this
+  double relative_gradient_tolerance = 0.0;   ///< relative: ‖g‖₂ ≤ this · ‖g₀‖₂ (0 = off)
+  int max_iterations = 10000;
+  int min_iterations = 1;                     ///< DOT runs at least one iteration per solve
+
+  /// The absolute ‖g‖₂ target given the starting gradient norm.
+  double target(double initial_gradient_norm) const {
+    double t = gradient_tolerance;
+    if (relative_gradient_tolerance > 0.0) t = std::max(t, relative_gradient_tolerance * initial_gradient_norm);
+    return t;
+  }
+  bool met(double gradient_norm, double initial_gradient_norm) const {
+    return gradient_norm <= target(initial_gradient_norm);
+  }
+  bool validate(std::string* error) const {
+    auto fail = [&](const char* m) { if (error) *error = m; return false; };
+    if (!(gradient_tolerance >= 0.0)) return fail("gradient_tolerance must be >= 0");
+    if (!(relative_gradient_tolerance >= 0.0 && relative_gradient_tolerance < 1.0))
+      return fail("relative_gradient_tolerance must be in [0, 1)");
+    if (gradient_tolerance == 0.0 && relative_gradient_tolerance == 0.0)
+      return fail("one of gradient_tolerance and relative_gradient_tolerance must be > 0");
+    if (max_iterations < 0) return fail("max_iterations must be >= 0");
+    if (min_iterations < 0 || min_iterations > max_iterations)
+      return fail("min_iterations must be in [0, max_iterations]");
+    return true;
+  }
+};
+
+}  // namespace dd_opt

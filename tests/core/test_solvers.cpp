@@ -1,0 +1,129 @@
+#include <doctest/doctest.h>
+
+#include "dd_opt/solvers/lbfgs.hpp"
+#include "dd_opt/solvers/projected_newton.hpp"
+#include "spring_net.hpp"
+
+using namespace dd_opt;
+using test_support::SpringNet;
+
+namespace {
+auto make_problem(const SpringNet& net) {
+  ElementObjective obj(net.num_nodes(), net.pull(0.05, 0.3, -2.0), net.springs);
+  obj.set_fixed_dofs(net.top_row_fixed());
+  return obj;
+}
+}  // namespace
+
+TEST_CASE("projected Newton converges quadratically on a spring net") {
+  SpringNet net(12, 10);
+  auto obj = make_problem(net);
+  Vector x = net.rest_positions;
+  ProjectedNewtonOptions options;
+  options.stopping.gradient_tolerance = 1e-10;
+  SolverSummary s = solve_projected_newton(obj, x, options);
+  INFO(s.full_report());
+  CHECK(s.termination == TerminationType::kConverged);
+  CHECK(s.final_gradient_norm <= 1e-10);
+  CHECK(s.iterations < 30);
+  // Energy decreases monotonically.
+  for (std::size_t k = 1; k < s.records.size(); ++k) CHECK(s.records[k].energy <= s.records[k - 1].energy);
+  // Fixed DOFs did not move.
+  for (int i = 0; i < net.nx; ++i) CHECK(x[2 * net.node(i, net.ny - 1) + 1] == net.rest_positions[2 * net.node(i, net.ny - 1) + 1]);
+}
+
+TEST_CASE("L-BFGS variants reach the projected Newton minimum") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  Vector x_pn = net.rest_positions;
+  ProjectedNewtonOptions pn;
+  pn.stopping.gradient_tolerance = 1e-11;
+  const SolverSummary s_pn = solve_projected_newton(obj, x_pn, pn);
+  INFO(s_pn.full_report());
+  REQUIRE(s_pn.converged());
+
+  LbfgsOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+  options.history = 7;
+  SUBCASE("scaled identity") {
+    Vector x = net.rest_positions;
+    ScaledIdentityInverse op;
+    options.line_search.armijo = 1e-4;
+    const SolverSummary s = solve_lbfgs(obj, x, op, options);
+    INFO(s.brief_report());
+    CHECK(s.converged());
+    CHECK(std::abs(s.final_energy - s_pn.final_energy) <= 1e-9 * std::abs(s_pn.final_energy));
+    CHECK((x - x_pn).norm() < 1e-6);
+  }
+  SUBCASE("lagged Hessian with the quadratic-model step") {
+    Vector x = net.rest_positions;
+    LaggedHessianInverse<decltype(obj)> op;
+    options.initial_step = InitialStep::kQuadraticModel;
+    const SolverSummary s = solve_lbfgs(obj, x, op, options);
+    INFO(s.brief_report());
+    CHECK(s.converged());
+    CHECK(s.factorizations == 1);
+    CHECK((x - x_pn).norm() < 1e-6);
+  }
+  SUBCASE("fixed matrix") {
+    Vector x = net.rest_positions;
+    Vector g;
+    SparseMatrix H;
+    obj.value_gradient_hessian(net.rest_positions, g, H);
+    FixedMatrixInverse op(H);
+    const SolverSummary s = solve_lbfgs(obj, x, op, options);
+    INFO(s.brief_report());
+    CHECK(s.converged());
+    CHECK((x - x_pn).norm() < 1e-6);
+  }
+}
+
+TEST_CASE("the callback can stop a solve, and invalid options are reported") {
+  SpringNet net(6, 5);
+  auto obj = make_problem(net);
+  Vector x = net.rest_positions;
+  LbfgsOptions options;
+  options.stopping.gradient_tolerance = 1e-12;
+  int calls = 0;
+  options.callback = [&](const IterationRecord& r, const Vector&) {
+    ++calls;
+    return r.iteration == 3 ? CallbackResult::kAbort : CallbackResult::kContinue;
+  };
+  ScaledIdentityInverse op;
+  SolverSummary s = solve_lbfgs(obj, x, op, options);
+  CHECK(s.termination == TerminationType::kUserAbort);
+  CHECK(s.iterations == 3);
+  CHECK(calls == 3);
+  options.history = -1;
+  s = solve_lbfgs(obj, x, op, options);
+  CHECK(s.termination == TerminationType::kInvalidOptions);
+  CHECK(s.message.find("history") != std::string::npos);
+  CHECK(s.to_json()["termination"] == "invalid_options");
+}
+
+TEST_CASE("characteristic-norm target follows the reference formula") {
+  CharacteristicNormInputs in;
+  in.tolerance = 1e-5;
+  in.tangent_frobenius_sq = 9.0;
+  in.l_norm_sq = 4.0;
+  in.num_nodes = 10;
+  in.num_fixed_nodes = 1;
+  in.time_step = 0.5;
+  CHECK(characteristic_norm_target_sq(in) == doctest::Approx(1e-10 * 9.0 * 4.0 * 0.9 * 0.0625));
+  CHECK(characteristic_norm_target(in) == doctest::Approx(std::sqrt(1e-10 * 9.0 * 4.0 * 0.9 * 0.0625)));
+}
+
+TEST_CASE("a non-positive-definite matrix is a status, not a crash") {
+  SparseMatrix A(2, 2);
+  A.insert(0, 0) = 1.0;
+  A.insert(1, 0) = 2.0;
+  A.insert(1, 1) = 1.0;
+  A.makeCompressed();
+  for (auto type : {LinearSolverType::kCholmodSupernodal, LinearSolverType::kEigenSimplicialLDLT}) {
+    SparseCholesky chol(type);
+    CHECK(chol.analyze(A) == LinearSolverStatus::kSuccess);
+    CHECK(chol.factorize(A) == LinearSolverStatus::kNotPositiveDefinite);
+    Vector x;
+    CHECK(chol.solve(Vector::Ones(2), x) == LinearSolverStatus::kNotAnalyzed);
+  }
+}
