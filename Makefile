@@ -1,0 +1,46 @@
+# Thin wrapper around the CMake presets (CMakePresets.json). Quick start:
+#   make demo     # installs the Debian packages if needed, builds (release) and runs the demo
+#   make test     # the whole test suite: release build + ctest, then ASan/UBSan build + ctest
+# Other targets: deps, build, build-<preset>, test-<preset> (preset: release, debug, asan),
+# bench, clean. Every target stops at the first failing command with a non-zero status.
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.NOTPARALLEL:
+.DEFAULT_GOAL := build
+
+PRESETS := release debug asan
+
+# The demo the README's quick start runs (written by the CLI's owner; change it here).
+DEMO_CMD ?= ./build/release/apps/dd_opt demo
+# The benchmarks `make bench` runs: every executable in build/release/bench, with BENCH_ARGS.
+BENCH_CMD ?= bash scripts/run-bench.sh build/release/bench $(BENCH_ARGS)
+
+.PHONY: deps build demo test bench clean $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
+
+deps:
+	bash scripts/install-deps.sh
+
+$(addprefix build-,$(PRESETS)): build-%: deps
+	cmake --preset $*
+	cmake --build --preset $*
+
+$(addprefix test-,$(PRESETS)): test-%: build-%
+	ctest --preset $*
+
+build: build-release
+
+demo: build-release
+	@if [ -x "$(firstword $(DEMO_CMD))" ]; then \
+	  echo "+ $(DEMO_CMD)"; $(DEMO_CMD); \
+	else \
+	  echo "make demo: $(firstword $(DEMO_CMD)) was not built (the dd_opt command-line tool in apps/ is not there yet); set DEMO_CMD in the Makefile." >&2; \
+	  exit 1; \
+	fi
+
+test: test-release test-asan
+
+bench: build-release
+	$(BENCH_CMD)
+
+clean:
+	rm -rf $(addprefix build/,$(PRESETS))

@@ -1,0 +1,20 @@
+# ctest "install:consumer": installs this build tree into a prefix inside the build folder and
+# builds and runs the outside project in project/ against it (see run_consumer.cmake).
+# It uses the same compiler, flags and build type as this build, so it also runs under the
+# sanitizer preset.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _dd_opt_bt)
+add_test(NAME install:consumer
+  COMMAND "${CMAKE_COMMAND}"
+    "-DDD_OPT_BUILD_DIR=${PROJECT_BINARY_DIR}"
+    "-DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project"
+    "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work"
+    "-DGENERATOR=${CMAKE_GENERATOR}"
+    "-DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}"
+    "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}"
+    "-DBUILD_TYPE=${CMAKE_BUILD_TYPE}"
+    "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+    "-DCXX_FLAGS_CONFIG=${CMAKE_CXX_FLAGS_${_dd_opt_bt}}"
+    "-DEXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake")
+set_tests_properties(install:consumer PROPERTIES LABELS install TIMEOUT 600)
+unset(_dd_opt_bt)
