@@ -1,0 +1,170 @@
+#pragma once
+/// @file
+/// Domain decompositions and their subdomain matrices.
+///
+/// An **overlapping** decomposition comes from an element partition: subdomain i owns its
+/// elements and *every node of them*, so nodes on a cut belong to several subdomains (their
+/// multiplicity). A **non-overlapping** one comes from a node partition (block Jacobi).
+///
+/// `SubdomainMatrices` extracts, for every subdomain, the principal submatrix of a global
+/// lower-triangular matrix on the subdomain's DOFs. The extraction pattern and the gather map
+/// (local value → global value index) are computed once; each refresh is a parallel copy. For
+/// DOT's lagged Hessian this is exactly the matrix the original assembles from the subdomain's
+/// element blocks plus the missing mass and missing element blocks of its interface nodes
+/// (reference §3.2), obtained without evaluating any element twice.
+
+#include "dd_opt/decomposition/partitioner.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dd_opt {
+
+struct Subdomain {
+  std::vector<Index> elements;  ///< elements of the partitioned term (empty for node partitions)
+  std::vector<Index> nodes;     ///< global node indices, increasing
+  std::vector<Index> dofs;      ///< global DOF indices, increasing (nodes × DOFs per node)
+};
+
+struct Decomposition {
+  Index num_nodes = 0;
+  int dofs_per_node = 1;
+  std::vector<Subdomain> subdomains;
+  std::vector<Index> multiplicity;  ///< per node: number of subdomains holding it (≥ 1)
+
+  Index num_subdomains() const { return static_cast<Index>(subdomains.size()); }
+  /// Nodes held by more than one subdomain.
+  Index num_interface_nodes() const {
+    return static_cast<Index>(std::count_if(multiplicity.begin(), multiplicity.end(), [](Index m) { return m > 1; }));
+  }
+
+  /// From an element partition: element parts in [0, num_parts), nodes duplicated on the cuts.
+  /// Nodes touched by no element join subdomain 0.
+  static Decomposition overlapping(const ElementIncidence& inc, const std::vector<Index>& element_part,
+                                   Index num_parts, int dofs_per_node) {
+    if (static_cast<Index>(element_part.size()) != inc.num_elements())
+      throw std::invalid_argument("Decomposition: one part per element expected");
+    Decomposition d = empty(inc.num_nodes, num_parts, dofs_per_node);
+    std::vector<Index> last_seen(inc.num_nodes, -1);
+    std::vector<std::vector<Index>> by_part(num_parts);
+    for (Index e = 0; e < inc.num_elements(); ++e) {
+      const Index p = element_part[e];
+      if (p < 0 || p >= num_parts) throw std::invalid_argument("Decomposition: element part out of range");
+      by_part[p].push_back(e);
+    }
+    for (Index p = 0; p < num_parts; ++p) {
+      Subdomain& s = d.subdomains[p];
+      s.elements = std::move(by_part[p]);
+      for (Index e : s.elements)
+        for (Index k = inc.offsets[e]; k < inc.offsets[e + 1]; ++k) {
+          const Index v = inc.nodes[k];
+          if (last_seen[v] != p) {
+            last_seen[v] = p;
+            s.nodes.push_back(v);
+          }
+        }
+    }
+    for (Index v = 0; v < inc.num_nodes; ++v)
+      if (last_seen[v] == -1) d.subdomains[0].nodes.push_back(v);
+    d.finish();
+    return d;
+  }
+
+  /// From a node partition: node parts in [0, num_parts), no overlap.
+  static Decomposition non_overlapping(Index num_nodes, const std::vector<Index>& node_part, Index num_parts,
+                                       int dofs_per_node) {
+    if (static_cast<Index>(node_part.size()) != num_nodes)
+      throw std::invalid_argument("Decomposition: one part per node expected");
+    Decomposition d = empty(num_nodes, num_parts, dofs_per_node);
+    for (Index v = 0; v < num_nodes; ++v) {
+      if (node_part[v] < 0 || node_part[v] >= num_parts) throw std::invalid_argument("Decomposition: node part out of range");
+      d.subdomains[node_part[v]].nodes.push_back(v);
+    }
+    d.finish();
+    return d;
+  }
+
+ private:
+  static Decomposition empty(Index num_nodes, Index num_parts, int dofs_per_node) {
+    if (num_parts < 1) throw std::invalid_argument("Decomposition: need at least one part");
+    Decomposition d;
+    d.num_nodes = num_nodes;
+    d.dofs_per_node = dofs_per_node;
+    d.subdomains.resize(num_parts);
+    return d;
+  }
+  void finish() {
+    multiplicity.assign(num_nodes, 0);
+    for (Subdomain& s : subdomains) {
+      std::sort(s.nodes.begin(), s.nodes.end());
+      s.dofs.resize(s.nodes.size() * dofs_per_node);
+      for (size_t k = 0; k < s.nodes.size(); ++k) {
+        ++multiplicity[s.nodes[k]];
+        for (int c = 0; c < dofs_per_node; ++c) s.dofs[k * dofs_per_node + c] = s.nodes[k] * dofs_per_node + c;
+      }
+    }
+  }
+};
+
+/// Principal submatrices of a global lower-triangular matrix on each subdomain's DOFs.
+class SubdomainMatrices {
+ public:
+  SubdomainMatrices() = default;
+  /// Precomputes each subdomain's pattern and gather map from the global `pattern`.
+  SubdomainMatrices(const SparseMatrix& pattern, const Decomposition& decomposition) {
+    const Index n = static_cast<Index>(pattern.rows());
+    const Index ns = decomposition.num_subdomains();
+    matrices_.resize(ns);
+    gather_.resize(ns);
+    tbb::parallel_for(Index(0), ns, [&](Index s) {
+      const std::vector<Index>& dofs = decomposition.subdomains[s].dofs;
+      std::vector<Index> local(n, -1);  // global DOF -> local DOF
+      for (size_t k = 0; k < dofs.size(); ++k) local[dofs[k]] = static_cast<Index>(k);
+      const Index nl = static_cast<Index>(dofs.size());
+      std::vector<Index> outer(static_cast<size_t>(nl) + 1, 0), inner;
+      std::vector<Index>& gather = gather_[s];
+      for (Index c = 0; c < nl; ++c) {
+        const Index gc = dofs[c];
+        for (SparseMatrix::InnerIterator it(pattern, gc); it; ++it) {
+          const Index lr = local[it.row()];
+          if (lr >= 0) {
+            inner.push_back(lr);
+            gather.push_back(static_cast<Index>(&it.value() - pattern.valuePtr()));
+          }
+        }
+        outer[c + 1] = static_cast<Index>(inner.size());
+      }
+      SparseMatrix& A = matrices_[s];
+      A.resize(nl, nl);
+      A.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+      std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
+      std::copy(inner.begin(), inner.end(), A.innerIndexPtr());
+      std::fill(A.valuePtr(), A.valuePtr() + inner.size(), 0.0);
+    });
+  }
+
+  /// Copies the values of `global` (which has the pattern given at construction) into every
+  /// subdomain matrix.
+  void gather(const SparseMatrix& global, Index s) {
+    const double* values = global.valuePtr();
+    double* local = matrices_[s].valuePtr();
+    const std::vector<Index>& map = gather_[s];
+    for (size_t k = 0; k < map.size(); ++k) local[k] = values[map[k]];
+  }
+  void gather_all(const SparseMatrix& global) {
+    tbb::parallel_for(Index(0), num_subdomains(), [&](Index s) { gather(global, s); });
+  }
+
+  Index num_subdomains() const { return static_cast<Index>(matrices_.size()); }
+  const SparseMatrix& matrix(Index s) const { return matrices_[s]; }
+
+ private:
+  std::vector<SparseMatrix> matrices_;
+  std::vector<std::vector<Index>> gather_;
+};
+
+}  // namespace dd_opt

@@ -1,0 +1,219 @@
+#pragma once
+/// @file
+/// DOT (Li et al. 2019): L-BFGS whose initial inverse Hessian is a domain-decomposed lagged
+/// Hessian.
+///
+/// `DecomposedInverse` is an initial-inverse operator (solvers/initial_inverse_hessian.hpp):
+///
+///     H₀⁻¹ q = Σᵢ Pᵢᵀ Wᵢ Hᵢ⁻¹ Vᵢ Pᵢ q
+///
+/// where Pᵢ restricts to subdomain i's DOFs, Hᵢ = Pᵢ H Pᵢᵀ is the principal submatrix of the
+/// lagged, PSD-projected global Hessian H, and the weights come from the node multiplicities
+/// m_v: `kAverage` (the original) uses Vᵢ = I, Wᵢ = diag(1/m_v) — the merge by averaging, not
+/// symmetric; `kSymmetric` uses Vᵢ = Wᵢ = diag(1/√m_v), which makes H₀⁻¹ symmetric positive
+/// definite, so every L-BFGS direction is a descent direction.
+///
+/// Work per solve: H at the lagged point is assembled once, gathered into the subdomain
+/// matrices, and all subdomains are factorized in parallel (symbolic analysis only the first
+/// time: the pattern never changes, also not when the fixed set does). Per iteration: one
+/// parallel round of back-solves. The global lagged H also gives the line search's first step
+/// α₀ = clamp(−gᵀp / pᵀHp, 0.1, 1) (reference §3.6).
+///
+/// With one subdomain, DOT is L-BFGS-H. With a node partition (no overlap) it is L-BFGS-JH
+/// (block Jacobi).
+
+#include "dd_opt/decomposition/decomposition.hpp"
+#include "dd_opt/linear/sparse_cholesky.hpp"
+#include "dd_opt/parallel/shared_memory_backend.hpp"
+#include "dd_opt/solvers/initial_inverse_hessian.hpp"
+#include "dd_opt/solvers/lbfgs.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace dd_opt {
+
+enum class MergeWeighting {
+  kAverage,    ///< Wᵢ = diag(1/m), Vᵢ = I (the original DOT)
+  kSymmetric,  ///< Wᵢ = Vᵢ = diag(1/√m): symmetric positive definite H₀⁻¹
+};
+
+struct DecomposedInverseOptions {
+  /// When the lagged Hessian is refreshed. `kEverySolve`: at each solve's start point.
+  /// `kManual`: only on `refresh()` — the original refreshes at the end of every time step, at
+  /// the converged state.
+  HessianRefresh refresh = HessianRefresh::kEverySolve;
+  MergeWeighting merge = MergeWeighting::kAverage;
+  LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
+};
+
+/// Counters and times of the decomposed operator (cumulative).
+struct DecomposedInverseStats {
+  int refreshes = 0;
+  double hessian_s = 0.0, factorization_s = 0.0, back_solve_s = 0.0;
+};
+
+template <SecondOrderObjective P, class Backend = SharedMemoryBackend>
+class DecomposedInverse {
+ public:
+  DecomposedInverse(const P& objective, Decomposition decomposition, DecomposedInverseOptions options = {},
+                    Backend backend = {})
+      : decomposition_(std::move(decomposition)),
+        options_(options),
+        backend_(std::move(backend)),
+        matrices_(objective.hessian_pattern(), decomposition_) {
+    if (decomposition_.num_nodes * decomposition_.dofs_per_node != objective.num_dofs())
+      throw std::invalid_argument("DecomposedInverse: decomposition does not match the objective's DOFs");
+    const Index ns = decomposition_.num_subdomains();
+    solvers_.reserve(ns);
+    for (Index s = 0; s < ns; ++s) solvers_.emplace_back(options_.linear_solver);
+    rhs_.resize(ns);
+    sol_.resize(ns);
+    // DOF -> (subdomain, local index) in subdomain order, for a deterministic merge.
+    const Index n = objective.num_dofs();
+    owner_offsets_.assign(static_cast<size_t>(n) + 1, 0);
+    for (const Subdomain& sd : decomposition_.subdomains)
+      for (Index dof : sd.dofs) ++owner_offsets_[dof + 1];
+    for (Index i = 0; i < n; ++i) owner_offsets_[i + 1] += owner_offsets_[i];
+    owners_.resize(owner_offsets_.back());
+    std::vector<Index> fill(owner_offsets_.begin(), owner_offsets_.end() - 1);
+    for (Index s = 0; s < ns; ++s) {
+      const auto& dofs = decomposition_.subdomains[s].dofs;
+      for (Index k = 0; k < static_cast<Index>(dofs.size()); ++k) owners_[fill[dofs[k]]++] = {s, k};
+    }
+    weights_.resize(n);
+    for (Index i = 0; i < n; ++i) {
+      const double m = decomposition_.multiplicity[i / decomposition_.dofs_per_node];
+      weights_[i] = options_.merge == MergeWeighting::kAverage ? 1.0 / m : 1.0 / std::sqrt(m);
+    }
+  }
+
+  /// Assembles the Hessian at `x`, gathers and factorizes all subdomain matrices.
+  LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t) {
+    {
+      detail::Stopwatch sw;
+      objective.value_gradient_hessian(x, scratch_, H_);
+      const double s = sw.seconds();
+      t.hessian += s;
+      stats_.hessian_s += s;
+    }
+    detail::Stopwatch sw;
+    std::atomic<int> failed{-1};
+    backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
+      matrices_.gather(H_, s);
+      const LinearSolverStatus st =
+          analyzed_ ? solvers_[s].factorize(matrices_.matrix(s)) : solvers_[s].compute(matrices_.matrix(s));
+      if (st != LinearSolverStatus::kSuccess) failed = static_cast<int>(s);
+    });
+    analyzed_ = true;
+    const double secs = sw.seconds();
+    t.factorization += secs;
+    stats_.factorization_s += secs;
+    ++stats_.refreshes;
+    ++factorizations_;
+    valid_ = failed < 0;
+    return valid_ ? LinearSolverStatus::kSuccess : solvers_[failed.load()].status();
+  }
+
+  LinearSolverStatus prepare(const P& objective, const Vector& x0, PhaseTimes& t) {
+    if (options_.refresh == HessianRefresh::kEverySolve || !valid_) return refresh(objective, x0, t);
+    return LinearSolverStatus::kSuccess;
+  }
+
+  /// r = H₀⁻¹ q.
+  void apply(const Vector& q, Vector& r, PhaseTimes&) {
+    detail::Stopwatch sw;
+    const bool symmetric = options_.merge == MergeWeighting::kSymmetric;
+    backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
+      const auto& dofs = decomposition_.subdomains[s].dofs;
+      Vector& b = rhs_[s];
+      b.resize(static_cast<Eigen::Index>(dofs.size()));
+      for (size_t k = 0; k < dofs.size(); ++k) b[k] = symmetric ? weights_[dofs[k]] * q[dofs[k]] : q[dofs[k]];
+      solvers_[s].solve(b, sol_[s]);
+    });
+    r.resize(q.size());
+    tbb::parallel_for(tbb::blocked_range<Index>(0, static_cast<Index>(q.size()), 4096),
+                      [&](const tbb::blocked_range<Index>& range) {
+                        for (Index i = range.begin(); i < range.end(); ++i) {
+                          double sum = 0.0;
+                          for (Index k = owner_offsets_[i]; k < owner_offsets_[i + 1]; ++k)
+                            sum += sol_[owners_[k].subdomain][owners_[k].local];
+                          r[i] = weights_[i] * sum;
+                        }
+                      });
+    backend_.merge_sum(r);
+    stats_.back_solve_s += sw.seconds();
+  }
+
+  void update(const Vector&, const Vector&) {}
+  std::string name() const { return "decomposed-hessian"; }
+  const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }
+  int factorizations() const { return factorizations_; }
+
+  const Decomposition& decomposition() const { return decomposition_; }
+  const SubdomainMatrices& subdomain_matrices() const { return matrices_; }
+  const SparseMatrix& lagged_hessian() const { return H_; }
+  const DecomposedInverseStats& stats() const { return stats_; }
+  const DecomposedInverseOptions& options() const { return options_; }
+
+ private:
+  struct Owner {
+    Index subdomain, local;
+  };
+  Decomposition decomposition_;
+  DecomposedInverseOptions options_;
+  Backend backend_;
+  SubdomainMatrices matrices_;
+  std::vector<SparseCholesky> solvers_;
+  std::vector<Vector> rhs_, sol_;
+  std::vector<Index> owner_offsets_;
+  std::vector<Owner> owners_;
+  Vector weights_;
+  SparseMatrix H_;
+  Vector scratch_;
+  bool analyzed_ = false;
+  bool valid_ = false;
+  int factorizations_ = 0;
+  DecomposedInverseStats stats_;
+};
+
+/// The options DOT runs with by default: L-BFGS history 5, Armijo constant 0, and the first
+/// trial step from the lagged-Hessian quadratic model clamped to [0.1, 1].
+inline LbfgsOptions dot_default_options() {
+  LbfgsOptions o;
+  o.history = 5;
+  o.line_search.armijo = 0.0;
+  o.initial_step = InitialStep::kQuadraticModel;
+  o.model_step_min = 0.1;
+  o.model_step_max = 1.0;
+  return o;
+}
+
+/// Builds DOT's operator for the partitioned term `energy` (e.g. the elastic term) of
+/// `objective`: an overlapping decomposition from `partitioner`'s element partition.
+template <SecondOrderObjective P, ElementEnergy E, Partitioner Part>
+DecomposedInverse<P> make_dot_operator(const P& objective, const E& energy, const Part& partitioner,
+                                       PartCount count, DecomposedInverseOptions options = {}) {
+  const Index num_nodes = objective.num_dofs() / E::kDofsPerNode;
+  const ElementIncidence inc = incidence_of(energy, num_nodes);
+  const Index parts = std::min<Index>(count.resolve(num_nodes), std::max<Index>(1, inc.num_elements()));
+  Decomposition d = Decomposition::overlapping(inc, partitioner.partition_elements(inc, parts), parts,
+                                               E::kDofsPerNode);
+  return DecomposedInverse<P>(objective, std::move(d), options);
+}
+
+/// Block Jacobi (L-BFGS-JH): a non-overlapping decomposition from a node partition.
+template <SecondOrderObjective P, ElementEnergy E, Partitioner Part>
+DecomposedInverse<P> make_block_jacobi_operator(const P& objective, const E& energy, const Part& partitioner,
+                                                PartCount count, DecomposedInverseOptions options = {}) {
+  const Index num_nodes = objective.num_dofs() / E::kDofsPerNode;
+  const ElementIncidence inc = incidence_of(energy, num_nodes);
+  const Index parts = std::min<Index>(count.resolve(num_nodes), std::max<Index>(1, num_nodes));
+  Decomposition d =
+      Decomposition::non_overlapping(num_nodes, partitioner.partition_nodes(inc, parts), parts, E::kDofsPerNode);
+  return DecomposedInverse<P>(objective, std::move(d), options);
+}
+
+}  // namespace dd_opt

@@ -1,0 +1,136 @@
+#include <doctest/doctest.h>
+
+#include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/solvers/projected_newton.hpp"
+#include "spring_net.hpp"
+
+using namespace dd_opt;
+using test_support::SpringNet;
+
+namespace {
+auto make_problem(const SpringNet& net) {
+  ElementObjective obj(net.num_nodes(), net.pull(0.05, 0.3, -2.0), net.springs);
+  obj.set_fixed_dofs(net.top_row_fixed());
+  return obj;
+}
+}  // namespace
+
+TEST_CASE("METIS partitions are deterministic and cover every element") {
+  SpringNet net(16, 12);
+  const ElementIncidence inc = incidence_of(net.springs, net.num_nodes());
+  MetisPartitioner metis;
+  const auto a = metis.partition_elements(inc, 4);
+  const auto b = metis.partition_elements(inc, 4);
+  CHECK(a == b);
+  CHECK(static_cast<Index>(a.size()) == inc.num_elements());
+  const Decomposition d = Decomposition::overlapping(inc, a, 4, 2);
+  Index total = 0;
+  for (const auto& s : d.subdomains) total += static_cast<Index>(s.elements.size());
+  CHECK(total == inc.num_elements());
+  CHECK(d.num_interface_nodes() > 0);
+  for (Index m : d.multiplicity) CHECK(m >= 1);
+  CHECK(PartCount{0, 50}.resolve(192) == 4);
+  CHECK(PartCount{0, 64}.resolve(192) == 3);
+}
+
+TEST_CASE("every subdomain matrix is the principal submatrix of the global Hessian") {
+  SpringNet net(9, 7);
+  auto obj = make_problem(net);
+  Vector x = net.rest_positions * 1.1;
+  x[5] += 0.3;
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(x, g, H);
+  const ElementIncidence inc = incidence_of(net.springs, net.num_nodes());
+  const Decomposition d = Decomposition::overlapping(inc, MetisPartitioner().partition_elements(inc, 3), 3, 2);
+  SubdomainMatrices sub(obj.hessian_pattern(), d);
+  sub.gather_all(H);
+  const Eigen::MatrixXd full = Eigen::MatrixXd(symmetric_from_lower(H));
+  // An independent reference: assemble the element blocks of every element touching the
+  // subdomain, restricted to the subdomain's nodes, plus the nodal weights.
+  for (Index s = 0; s < d.num_subdomains(); ++s) {
+    const auto& dofs = d.subdomains[s].dofs;
+    const Eigen::MatrixXd local = Eigen::MatrixXd(symmetric_from_lower(sub.matrix(s)));
+    REQUIRE(local.rows() == static_cast<Eigen::Index>(dofs.size()));
+    for (size_t i = 0; i < dofs.size(); ++i)
+      for (size_t j = 0; j < dofs.size(); ++j) CHECK(local(i, j) == full(dofs[i], dofs[j]));
+    std::vector<Index> pos(obj.num_dofs(), -1);
+    for (size_t k = 0; k < dofs.size(); ++k) pos[dofs[k]] = Index(k);
+    Eigen::MatrixXd ref = Eigen::MatrixXd::Zero(dofs.size(), dofs.size());
+    for (Index e = 0; e < net.springs.num_elements(); ++e) {
+      LocalMatrix<2, 2> He;
+      net.springs.eval(e, gather_element(net.springs, e, x), nullptr, &He);
+      const auto nd = net.springs.element_nodes(e);
+      for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) {
+          const Index ga = nd[a / 2] * 2 + a % 2, gb = nd[b / 2] * 2 + b % 2;
+          if (pos[ga] >= 0 && pos[gb] >= 0) ref(pos[ga], pos[gb]) += He(a, b);
+        }
+    }
+    for (size_t k = 0; k < dofs.size(); ++k) ref(k, k) += 0.05;
+    const auto& fixed = obj.fixed_dofs();
+    for (size_t i = 0; i < dofs.size(); ++i)
+      for (size_t j = 0; j < dofs.size(); ++j)
+        if (fixed[dofs[i]] || fixed[dofs[j]]) ref(i, j) = (i == j) ? 1.0 : 0.0;
+    CHECK((ref - local).norm() <= 1e-12 * ref.norm());
+  }
+}
+
+TEST_CASE("DOT with one subdomain is L-BFGS-H iteration by iteration") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  LbfgsOptions options = dot_default_options();
+  options.stopping.gradient_tolerance = 1e-8;
+
+  Vector x_h = net.rest_positions;
+  LaggedHessianInverse<decltype(obj)> lagged;
+  const SolverSummary s_h = solve_lbfgs(obj, x_h, lagged, options);
+
+  Vector x_d = net.rest_positions;
+  auto dot = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{1});
+  const SolverSummary s_d = solve_lbfgs(obj, x_d, dot, options, "DOT");
+  REQUIRE(s_h.converged());
+  REQUIRE(s_d.iterations == s_h.iterations);
+  for (size_t k = 0; k < s_h.records.size(); ++k) {
+    CHECK(s_d.records[k].energy == s_h.records[k].energy);
+    CHECK(s_d.records[k].step == s_h.records[k].step);
+  }
+  CHECK((x_d - x_h).norm() == 0.0);
+}
+
+TEST_CASE("DOT converges to the PN minimum and is deterministic") {
+  SpringNet net(14, 10);
+  auto obj = make_problem(net);
+  Vector x_pn = net.rest_positions;
+  ProjectedNewtonOptions pn;
+  pn.stopping.gradient_tolerance = 1e-10;
+  REQUIRE(solve_projected_newton(obj, x_pn, pn).converged());
+
+  for (MergeWeighting merge : {MergeWeighting::kAverage, MergeWeighting::kSymmetric}) {
+    CAPTURE(static_cast<int>(merge));
+    LbfgsOptions options = dot_default_options();
+    options.stopping.gradient_tolerance = 1e-9;
+    DecomposedInverseOptions dopt;
+    dopt.merge = merge;
+    Vector x1 = net.rest_positions, x2 = net.rest_positions;
+    auto op1 = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{4}, dopt);
+    auto op2 = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{4}, dopt);
+    const SolverSummary s1 = solve_lbfgs(obj, x1, op1, options, "DOT");
+    const SolverSummary s2 = solve_lbfgs(obj, x2, op2, options, "DOT");
+    INFO(s1.brief_report());
+    CHECK(s1.converged());
+    CHECK(s1.factorizations == 1);
+    CHECK(s1.iterations == s2.iterations);
+    CHECK((x1 - x2).norm() == 0.0);
+    CHECK((x1 - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+  }
+  // Block Jacobi (L-BFGS-JH) reaches it too.
+  LbfgsOptions options = dot_default_options();
+  options.stopping.gradient_tolerance = 1e-9;
+  Vector x = net.rest_positions;
+  auto jh = make_block_jacobi_operator(obj, net.springs, MetisPartitioner(), PartCount{4});
+  CHECK(jh.decomposition().num_interface_nodes() == 0);
+  const SolverSummary s = solve_lbfgs(obj, x, jh, options, "L-BFGS-JH");
+  CHECK(s.converged());
+  CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+}
