@@ -134,3 +134,37 @@ TEST_CASE("DOT converges to the PN minimum and is deterministic") {
   CHECK(s.converged());
   CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
 }
+
+#include "dd_opt/solvers/registry.hpp"
+
+TEST_CASE("the method registry builds every generic method, and they agree") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  using P = decltype(obj);
+  auto registry = MethodRegistry<P>::with_defaults();
+  MethodContext<P> context;
+  context.objective = &obj;
+  context.options.stopping.gradient_tolerance = 1e-9;
+  context.incidence = incidence_of(net.springs, net.num_nodes());
+  context.parts = PartCount{3};
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(net.rest_positions, g, H);
+  context.constant_matrix = H;
+  Vector reference;
+  for (const std::string& name : registry.names()) {
+    CAPTURE(name);
+    auto method = registry.create(name, context);
+    CHECK(method->name() == name);
+    Vector x = net.rest_positions;
+    const SolverSummary s = method->solve(x);
+    INFO(s.brief_report());
+    CHECK(s.converged());
+    if (reference.size() == 0) reference = x;
+    CHECK((x - reference).cwiseAbs().maxCoeff() < 1e-6);
+  }
+  CHECK_THROWS_WITH_AS(registry.create("newton", context), doctest::Contains("unknown method \"newton\""),
+                       std::invalid_argument);
+  context.incidence.reset();
+  CHECK_THROWS_WITH_AS(registry.create("dot", context), doctest::Contains("connectivity"), std::invalid_argument);
+}

@@ -7,15 +7,18 @@
 /// feasible step along p (objectives with a `max_feasible_step` hook, e.g. non-inverting
 /// distortion energies). Then α is multiplied by `shrink` until
 ///
-///     E(x + α p) ≤ E(x) + armijo · α · gᵀp      and E(x + α p) is finite,
+///     E(x + α p) < E(x) + armijo · α · gᵀp      and E(x + α p) is finite,
 ///
-/// at most `max_evaluations` trials. With `armijo = 0` (the DOT default) any non-increase is
-/// accepted, as in the original DOT code.
+/// at most `max_evaluations` trials. With `armijo = 0` (the DOT default) any decrease is
+/// accepted, as in the original DOT code — except that an *unchanged* energy is not taken as
+/// progress by itself (the original accepts it, and can then creep along with steps that change
+/// nothing); it goes to the rounding-noise rule below.
 ///
 /// Close to a minimum the decrease predicted along p falls below the rounding error of E itself
 /// and energy comparisons become meaningless. A trial whose energy is within
 /// `roundoff_tolerance · max(1, |E(x)|)` of E(x) is therefore also accepted when its gradient
-/// norm is smaller than at x (one extra gradient evaluation, only in that regime).
+/// norm is smaller than at x (an extra gradient evaluation, for at most
+/// `max_gradient_checks` trials of a search, only in that regime).
 
 #include "dd_opt/objective/objective.hpp"
 
@@ -32,6 +35,7 @@ struct LineSearchOptions {
   int max_evaluations = 64;              ///< energy trials per line search
   double feasible_step_fraction = 0.9;   ///< fraction of the max feasible step tried first ∈ (0, 1]
   double roundoff_tolerance = 1e-13;     ///< relative energy band treated as rounding noise (0 = off)
+  int max_gradient_checks = 4;           ///< gradient evaluations per search in that band
 
   bool validate(std::string* error) const {
     auto fail = [&](const char* m) { if (error) *error = m; return false; };
@@ -92,18 +96,18 @@ LineSearchResult backtracking_line_search(const P& objective, const Vector& x, d
   }
   const double noise = options.roundoff_tolerance * std::max(1.0, std::abs(f0));
   const double g0_norm_sq = g0.squaredNorm();
-  bool gradient_tried = false;
+  int gradient_checks = 0;
   for (int k = 0; k < options.max_evaluations; ++k) {
     x_new = x + alpha * p;
     const double f = objective.value(x_new);
     ++result.evaluations;
-    if (std::isfinite(f) && f <= f0 + options.armijo * alpha * slope) {
+    if (std::isfinite(f) && f < f0 + options.armijo * alpha * slope) {
       result.step = alpha;
       result.value = f;
       return result;
     }
-    if (!gradient_tried && std::isfinite(f) && std::abs(f - f0) <= noise) {
-      gradient_tried = true;  // once per search: the first trial inside the noise band
+    if (gradient_checks < options.max_gradient_checks && std::isfinite(f) && std::abs(f - f0) <= noise) {
+      ++gradient_checks;
       Vector g_trial;
       objective.value_gradient(x_new, g_trial);
       if (g_trial.squaredNorm() < g0_norm_sq) {
