@@ -1,1 +1,13 @@
-# command-line tool
+# The dd_opt command-line tool.
+find_package(CLI11 REQUIRED)
+add_executable(dd_opt_cli dd_opt/main.cpp dd_opt/simulate_command.cpp)
+set_target_properties(dd_opt_cli PROPERTIES OUTPUT_NAME dd_opt)
+target_link_libraries(dd_opt_cli PRIVATE dd_opt::elastodynamics CLI11::CLI11 TBB::tbb)
+target_compile_definitions(dd_opt_cli PRIVATE
+  DD_OPT_DEFAULT_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  DD_OPT_DEFAULT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+if(TARGET dd_opt_render)
+  target_link_libraries(dd_opt_cli PRIVATE dd_opt::render)
+  target_compile_definitions(dd_opt_cli PRIVATE DD_OPT_HAVE_RENDER=1)
+endif()
+install(TARGETS dd_opt_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

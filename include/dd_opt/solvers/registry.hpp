@@ -39,6 +39,8 @@ class Method {
   virtual std::string name() const = 0;
   /// Minimizes from `x` (overwritten with the result).
   virtual SolverSummary solve(Vector& x) = 0;
+  /// Replaces the stopping test for the following solves (e.g. a per-time-step tolerance).
+  virtual void set_stopping(const StoppingCriteria& stopping) = 0;
   /// Lets a method with a manually refreshed lagged matrix refresh it at `x`.
   virtual void refresh_at(const Vector& /*x*/) {}
   /// Decomposition used, if any (for output of subdomain labels).
@@ -115,6 +117,7 @@ class NewtonMethod final : public Method<P> {
   }
   std::string name() const override { return "pn"; }
   SolverSummary solve(Vector& x) override { return solve_projected_newton(objective_, x, options_); }
+  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
 
  private:
   const P& objective_;
@@ -128,6 +131,7 @@ class LbfgsMethod final : public Method<P> {
       : name_(std::move(name)), objective_(objective), op_(std::move(op)), options_(std::move(options)) {}
   std::string name() const override { return name_; }
   SolverSummary solve(Vector& x) override { return solve_lbfgs(objective_, x, op_, options_, name_); }
+  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
   void refresh_at(const Vector& x) override {
     if constexpr (requires(Op& op, const P& p, const Vector& v, PhaseTimes& t) { op.refresh(p, v, t); }) {
       PhaseTimes t;

@@ -1,0 +1,8 @@
+#pragma once
+// Subcommands of the dd_opt tool.
+#include <CLI/CLI.hpp>
+
+namespace dd_opt::cli {
+/// Registers `simulate` and `demo` on `app`.
+void add_simulate_commands(CLI::App& app);
+}  // namespace dd_opt::cli

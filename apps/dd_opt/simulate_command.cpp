@@ -1,0 +1,187 @@
+// `dd_opt simulate` and `dd_opt demo`.
+#include "commands.hpp"
+
+#include "dd_opt/elastodynamics/dot_script.hpp"
+#include "dd_opt/elastodynamics/simulate.hpp"
+
+#ifdef DD_OPT_HAVE_RENDER
+#include "dd_opt/mesh/mesh.hpp"
+#include "dd_opt/render/render.hpp"
+#endif
+
+#include <tbb/global_control.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+namespace dd_opt::cli {
+
+namespace fs = std::filesystem;
+using namespace dd_opt::elastodynamics;
+
+namespace {
+
+struct SimulateArgs {
+  std::string scene;
+  std::string method;
+  int frames = 0;
+  std::string out;
+  int threads = 0;
+  bool resume = false;
+  std::string mesh_dir;
+  bool vtu = false;
+  bool quiet = false;
+};
+
+fs::path default_mesh_dir() {
+  if (const char* env = std::getenv("DD_OPT_DATA_DIR")) return fs::path(env) / "tet";
+  return fs::path(DD_OPT_DEFAULT_SHARED_DATA_DIR) / "tet";
+}
+
+Scene load_any_scene(const SimulateArgs& a) {
+  const fs::path path = a.scene;
+  if (!fs::exists(path)) throw std::runtime_error(a.scene + ": no such scene file");
+  if (path.extension() == ".json") return load_scene_json(path);
+  std::vector<std::string> warnings;
+  Scene s = import_dot_script(path, a.mesh_dir.empty() ? default_mesh_dir() : fs::path(a.mesh_dir), &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "dd_opt: %s: %s\n", a.scene.c_str(), w.c_str());
+  return s;
+}
+
+std::string format_duration(double s) {
+  char buf[32];
+  if (s < 60)
+    std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 3600)
+    std::snprintf(buf, sizeof buf, "%dm%02ds", int(s) / 60, int(s) % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%dh%02dm", int(s) / 3600, (int(s) % 3600) / 60);
+  return buf;
+}
+
+#ifdef DD_OPT_HAVE_RENDER
+void render_picture(const Simulation& sim, const fs::path& dir, bool last, const render::RenderOptions& base) {
+  const Eigen::MatrixXd P = sim.positions();
+  const fs::path file = dir / (last ? "last.png" : "first.png");
+  if (sim.dimension() == 3) {
+    const Eigen::MatrixXi F = mesh::boundary_faces(sim.elements());
+    render::write_png(file, render::render_surface(P, F, base));
+  } else {
+    render::write_png(file, render::render_planar_mesh(P, sim.elements(), render::Planar2DOptions{}));
+  }
+}
+#endif
+
+int run_simulate(const SimulateArgs& a) {
+  std::unique_ptr<tbb::global_control> threads;
+  if (a.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
+  Scene scene = load_any_scene(a);
+  if (a.vtu) scene.output.vtu = true;
+  SimulateOptions options;
+  if (!a.out.empty()) options.out_dir = a.out;
+  if (a.frames > 0) options.frames = a.frames;
+  if (!a.method.empty()) options.method = a.method;
+  options.resume = a.resume;
+  options.threads = a.threads;
+  const bool tty = isatty(fileno(stderr)) != 0;
+  const auto start = std::chrono::steady_clock::now();
+  int first_frame = -1;
+  options.on_frame = [&](const Simulation& sim, const FrameRecord* r, int total) {
+    if (a.quiet) return;
+    if (!r) {
+      first_frame = sim.frame();
+      std::fprintf(stderr, "dd_opt: %s, %lld nodes, %lld elements, method %s, %d frames%s\n",
+                   scene.name.empty() ? a.scene.c_str() : scene.name.c_str(), (long long)sim.num_nodes(),
+                   (long long)sim.num_elements(), sim.method().c_str(), total,
+                   first_frame > 0 ? (" (resuming after frame " + std::to_string(first_frame) + ")").c_str() : "");
+      return;
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const int done = sim.frame() - first_frame;
+    const double per_frame = elapsed / std::max(1, done);
+    const double eta = per_frame * (total - sim.frame());
+    if (tty) {
+      const int width = 24;
+      const int filled = total > 0 ? width * sim.frame() / total : width;
+      std::string bar(filled, '#');
+      bar.resize(width, '.');
+      std::fprintf(stderr, "\r[%s] frame %d/%d  it %4d  |g| %.2e/%.2e%s  %.2f s/frame  ETA %s   ", bar.c_str(),
+                   sim.frame(), total, r->iterations, r->grad_norm, r->target, r->converged ? "" : " (!)", per_frame,
+                   format_duration(eta).c_str());
+      if (sim.frame() == total) std::fprintf(stderr, "\n");
+    } else {
+      std::fprintf(stderr, "frame %d/%d: %d iterations, |g| %.3e (target %.3e)%s, %.3f s\n", sim.frame(), total,
+                   r->iterations, r->grad_norm, r->target, r->converged ? "" : ", NOT converged", r->time_s);
+    }
+  };
+#ifdef DD_OPT_HAVE_RENDER
+  render::RenderOptions picture;
+  options.on_picture = [&](const Simulation& sim, const fs::path& dir, bool last) {
+    render_picture(sim, dir, last, picture);
+  };
+#endif
+  const SimulateResult result = simulate(scene, options);
+  const auto& s = result.summary;
+  const int converged = [&] {
+    int c = 0;
+    for (const auto& f : result.frames) c += f.converged ? 1 : 0;
+    return c;
+  }();
+  std::printf("method %s: %zu frames, %d converged to the CN target, %.3f s/frame, %.1f iterations/frame\n",
+              s["method"].get<std::string>().c_str(), result.frames.size(), converged,
+              s["mean_time_per_frame_s"].get<double>(), s["mean_iterations_per_frame"].get<double>());
+  std::printf("outputs in %s (summary.json, iterations.csv, frames/, checkpoint.bin%s)\n",
+              result.out_dir.string().c_str(),
+#ifdef DD_OPT_HAVE_RENDER
+              ", first.png, last.png"
+#else
+              ""
+#endif
+  );
+  return converged == static_cast<int>(result.frames.size()) ? 0 : 2;
+}
+
+void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
+  cmd->add_option("--method", a.method, "solver: dot, pn, lbfgs-h, lbfgs-pd, lbfgs-jh, lbfgs");
+  cmd->add_option("--frames", a.frames, "number of time steps (overrides the scene)")->check(CLI::PositiveNumber);
+  cmd->add_option("--out", a.out, "output directory (overrides the scene)");
+  cmd->add_option("--threads", a.threads, "worker threads (default: all cores)")->check(CLI::PositiveNumber);
+  cmd->add_flag("--resume", a.resume, "continue from OUT/checkpoint.bin");
+  cmd->add_flag("--vtu", a.vtu, "also write a VTU per frame and a .pvd series");
+  cmd->add_flag("--quiet", a.quiet, "no progress output");
+}
+
+}  // namespace
+
+void add_simulate_commands(CLI::App& app) {
+  static SimulateArgs sim_args;
+  CLI::App* sim = app.add_subcommand("simulate", "run an elastodynamics scene (JSON scene or original DOT script)");
+  sim->add_option("scene", sim_args.scene, "scene file: .json, or an original DOT .txt script")->required();
+  sim->add_option("--mesh-dir", sim_args.mesh_dir,
+                  "directory where a DOT script's `shape input` meshes are looked up by file name "
+                  "(default: $DD_OPT_DATA_DIR/tet or ../shared/data/tet)");
+  add_simulate_options(sim, sim_args);
+  sim->final_callback([] {
+    const int rc = run_simulate(sim_args);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+
+  static SimulateArgs demo_args;
+  CLI::App* demo = app.add_subcommand("demo", "the default demo: twist-stretch-squash of the shipped bunny5K mesh");
+  add_simulate_options(demo, demo_args);
+  demo->final_callback([] {
+    demo_args.scene = (fs::path(DD_OPT_DEFAULT_SCENE_DIR) / "demo_bunny5K_tss.json").string();
+    if (demo_args.out.empty()) demo_args.out = "out/demo";
+    const int rc = run_simulate(demo_args);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace dd_opt::cli

@@ -1,0 +1,89 @@
+#pragma once
+/// @file
+/// Backward-Euler elastodynamics on tetrahedra (3D) or triangles (2D).
+///
+/// Each time step minimizes the incremental potential scaled by h² (dot-reference §1.4)
+///
+///     E(x) = ½ Σᵢ mᵢ ‖xᵢ − x̃ᵢ‖² + h² Σₑ Vₑ Ψ(Fₑ(x)),      x̃ = xⁿ + h vⁿ + h² g,
+///
+/// with lumped masses mᵢ, rest volumes Vₑ = |det Dₘ|/d!, Fixed Corotational or Stable
+/// Neo-Hookean Ψ, and the animation script's handles as fixed DOFs. The minimization uses any
+/// method of the library's registry (DOT, PN, L-BFGS-H, L-BFGS-PD, L-BFGS-JH, L-BFGS) and stops
+/// on DOT's characteristic-norm target (§3.5).
+
+#include "dd_opt/elastodynamics/animation.hpp"
+#include "dd_opt/elastodynamics/scene.hpp"
+#include "dd_opt/solvers/summary.hpp"
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dd_opt::elastodynamics {
+
+/// Lumped masses: barycentric ρ|Vₑ|/4 per tet corner in 3D; circumcentric Voronoi areas (with
+/// the ½, ¼, ¼ split for obtuse triangles) times ρ in 2D.
+Eigen::VectorXd lumped_masses(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, double density);
+
+/// ‖l‖₂² for the CN target: l_v = Σ_{e∋v} area of e's face opposite v (3D) or length of the
+/// edge opposite v (2D).
+double opposite_facet_norm_sq(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements);
+
+/// What one time step did.
+struct FrameRecord {
+  int frame = 0;              ///< the frame this step produced (1-based)
+  int iterations = 0;
+  bool converged = false;
+  double grad_norm = 0.0;     ///< final ‖∇E‖₂
+  double target = 0.0;        ///< CN target on ‖∇E‖₂
+  double time_s = 0.0;        ///< wall time of the solve (warm start to velocity update)
+  long long line_search_evaluations = 0;
+  std::string termination;
+  PhaseTimes phases;
+};
+
+/// One simulation: a mesh, a material, a script, a method. Create with `Simulation::create`.
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+
+  /// Builds the simulation of `scene` on `rest_mesh` (n × d rest positions, m × (d+1)
+  /// elements), already in file units: the scene's rotation and rescaling are applied here.
+  /// @throws SceneError / std::invalid_argument for inconsistent input.
+  static std::unique_ptr<Simulation> create(const Scene& scene, Eigen::MatrixXd rest_positions,
+                                            Eigen::MatrixXi elements);
+
+  /// Advances one time step.
+  virtual FrameRecord step() = 0;
+
+  /// Frames computed so far (0 before the first step).
+  virtual int frame() const = 0;
+  virtual int dimension() const = 0;
+  virtual Index num_nodes() const = 0;
+  virtual Index num_elements() const = 0;
+  virtual const std::string& method() const = 0;
+  /// Current positions, n × d.
+  virtual Eigen::MatrixXd positions() const = 0;
+  virtual const Eigen::MatrixXi& elements() const = 0;
+  /// Current velocities, node-major (n·d).
+  virtual const Eigen::VectorXd& velocities() const = 0;
+  /// The summary of the last step's solve.
+  virtual const SolverSummary& last_summary() const = 0;
+  /// Subdomain of every element for decomposing methods (empty otherwise).
+  virtual std::vector<int> element_subdomains() const = 0;
+  virtual Index num_fixed_nodes() const = 0;
+  /// Σ mᵢ vᵢ (linear momentum), for tests.
+  virtual Eigen::VectorXd linear_momentum() const = 0;
+
+  /// Writes the state after the current frame (binary, bit-exact).
+  virtual void save_checkpoint(const std::filesystem::path& path) const = 0;
+  /// Restores a state written by `save_checkpoint` of the same scene; the animation script is
+  /// replayed to the same frame so the handles and their state match exactly.
+  virtual void load_checkpoint(const std::filesystem::path& path) = 0;
+};
+
+}  // namespace dd_opt::elastodynamics

@@ -1,0 +1,224 @@
+#include "dd_opt/elastodynamics/simulate.hpp"
+
+#include "dd_opt/mesh/mesh.hpp"
+#include "dd_opt/mesh/obj.hpp"
+#include "dd_opt/mesh/vtu.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace dd_opt::elastodynamics {
+
+namespace fs = std::filesystem;
+
+void load_scene_mesh(const Scene& scene, Eigen::MatrixXd& rest, Eigen::MatrixXi& elements) {
+  if (scene.mesh.is_grid()) {
+    GridMesh grid = make_grid_mesh(*scene.mesh.grid_resolution, scene.size);
+    rest = std::move(grid.nodes);
+    elements = std::move(grid.triangles);
+    return;
+  }
+  mesh::SimplexMesh m = mesh::read_volume_mesh(scene.mesh.path, scene.mesh.dimension);
+  rest = std::move(m.vertices);
+  elements = std::move(m.elements);
+}
+
+namespace {
+
+void write_text_atomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw std::runtime_error(path.string() + ": cannot write");
+    out << text;
+    if (!out) throw std::runtime_error(path.string() + ": write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+std::string frame_name(int frame) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%04d", frame);
+  return buf;
+}
+
+nlohmann::json frame_json(const FrameRecord& r) {
+  return {{"frame", r.frame},
+          {"iterations", r.iterations},
+          {"converged", r.converged},
+          {"grad_norm", r.grad_norm},
+          {"target", r.target},
+          {"time_s", r.time_s},
+          {"termination", r.termination},
+          {"line_search_evaluations", r.line_search_evaluations},
+          {"time_split_s",
+           {{"gradient", r.phases.gradient},
+            {"hessian", r.phases.hessian},
+            {"factorization", r.phases.factorization},
+            {"direction", r.phases.direction},
+            {"line_search", r.phases.line_search}}}};
+}
+
+FrameRecord frame_from_json(const nlohmann::json& j) {
+  FrameRecord r;
+  r.frame = j.at("frame");
+  r.iterations = j.at("iterations");
+  r.converged = j.at("converged");
+  r.grad_norm = j.at("grad_norm");
+  r.target = j.at("target");
+  r.time_s = j.at("time_s");
+  r.termination = j.value("termination", "");
+  r.line_search_evaluations = j.value("line_search_evaluations", 0LL);
+  if (j.contains("time_split_s")) {
+    const auto& t = j["time_split_s"];
+    r.phases.gradient = t.value("gradient", 0.0);
+    r.phases.hessian = t.value("hessian", 0.0);
+    r.phases.factorization = t.value("factorization", 0.0);
+    r.phases.direction = t.value("direction", 0.0);
+    r.phases.line_search = t.value("line_search", 0.0);
+  }
+  r.phases.total = r.time_s;
+  return r;
+}
+
+class OutputWriter {
+ public:
+  OutputWriter(const Scene& scene, fs::path dir) : scene_(scene), dir_(std::move(dir)) {}
+
+  void write_frame(const Simulation& sim) {
+    const int f = sim.frame();
+    const bool due = f % scene_.output.every == 0 || f == scene_.time.frames;
+    if (!due && f != 0) return;
+    const Eigen::MatrixXd P = sim.positions();
+    fs::create_directories(dir_ / "frames");
+    if (scene_.output.obj) {
+      if (sim.dimension() == 3)
+        mesh::write_surface_obj(dir_ / "frames" / (frame_name(f) + ".obj"), P, sim.elements());
+      else
+        mesh::write_obj(dir_ / "frames" / (frame_name(f) + ".obj"), P, sim.elements());
+    }
+    if (scene_.output.vtu) {
+      mesh::VtuData point, cell;
+      const Eigen::MatrixXd V =
+          Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+              sim.velocities().data(), sim.num_nodes(), sim.dimension());
+      point.add_vector("velocity", V);
+      const std::vector<int> labels = sim.element_subdomains();
+      if (!labels.empty()) cell.add_int("subdomain", Eigen::Map<const Eigen::VectorXi>(labels.data(), labels.size()));
+      const std::string name = frame_name(f) + ".vtu";
+      mesh::write_vtu(dir_ / "frames" / name, P, sim.elements(), point, cell);
+      if (!pvd_) pvd_.emplace(dir_ / "frames.pvd", /*resume=*/fs::exists(dir_ / "frames.pvd"));
+      pvd_->drop_after(f * scene_.time.dt - 0.5 * scene_.time.dt);
+      pvd_->add(f * scene_.time.dt, "frames/" + name);
+    }
+  }
+
+  void drop_pvd_after(int frame) {
+    if (!scene_.output.vtu || !fs::exists(dir_ / "frames.pvd")) return;
+    pvd_.emplace(dir_ / "frames.pvd", /*resume=*/true);
+    pvd_->drop_after(frame * scene_.time.dt + 0.5 * scene_.time.dt);
+  }
+
+ private:
+  const Scene& scene_;
+  fs::path dir_;
+  std::optional<mesh::PvdSeries> pvd_;
+};
+
+}  // namespace
+
+SimulateResult simulate(Scene scene, const SimulateOptions& options) {
+  if (options.frames) scene.time.frames = *options.frames;
+  if (options.method) scene.solver.method = *options.method;
+  if (!options.out_dir.empty()) scene.output.dir = options.out_dir.string();
+  scene.validate();
+  const fs::path dir = scene.output.dir;
+  fs::create_directories(dir);
+
+  Eigen::MatrixXd rest;
+  Eigen::MatrixXi elements;
+  load_scene_mesh(scene, rest, elements);
+  std::unique_ptr<Simulation> sim = Simulation::create(scene, rest, elements);
+
+  SimulateResult result;
+  result.out_dir = dir;
+  const fs::path checkpoint = dir / "checkpoint.bin";
+  const fs::path csv_path = dir / "iterations.csv";
+  std::string csv = "frame,iteration,energy,grad_norm,step,line_search_evaluations,time_s\n";
+  OutputWriter writer(scene, dir);
+
+  if (options.resume && fs::exists(checkpoint)) {
+    sim->load_checkpoint(checkpoint);
+    // Keep the finished frames' records and iteration rows.
+    std::ifstream in(dir / "summary.json");
+    if (in) {
+      const nlohmann::json old = nlohmann::json::parse(in);
+      for (const auto& f : old.at("frames"))
+        if (f.at("frame").get<int>() <= sim->frame()) result.frames.push_back(frame_from_json(f));
+    }
+    std::ifstream csv_in(csv_path);
+    std::string line;
+    std::getline(csv_in, line);  // header
+    while (std::getline(csv_in, line)) {
+      const int f = std::atoi(line.c_str());
+      if (f >= 1 && f <= sim->frame()) csv += line + "\n";
+    }
+    writer.drop_pvd_after(sim->frame());
+  } else {
+    write_text_atomically(dir / "scene.json", to_json(scene).dump(2) + "\n");
+    writer.write_frame(*sim);
+    if (options.on_picture) options.on_picture(*sim, dir, false);
+  }
+  if (options.on_frame) options.on_frame(*sim, nullptr, scene.time.frames);
+
+  auto write_summary = [&] {
+    double total = 0.0;
+    long long iterations = 0;
+    bool all_converged = true;
+    nlohmann::json frames = nlohmann::json::array();
+    for (const FrameRecord& r : result.frames) {
+      total += r.time_s;
+      iterations += r.iterations;
+      all_converged = all_converged && r.converged;
+      frames.push_back(frame_json(r));
+    }
+    const double n = std::max<double>(1.0, static_cast<double>(result.frames.size()));
+    result.summary = {{"scene", scene.name},
+                      {"method", scene.solver.method},
+                      {"mesh", {{"nodes", sim->num_nodes()}, {"elements", sim->num_elements()},
+                                {"dimension", sim->dimension()}, {"path", scene.mesh.path}}},
+                      {"threads", options.threads},
+                      {"frames_requested", scene.time.frames},
+                      {"frames_done", result.frames.size()},
+                      {"all_converged", all_converged},
+                      {"frames", frames},
+                      {"total_time_s", total},
+                      {"mean_time_per_frame_s", total / n},
+                      {"mean_iterations_per_frame", static_cast<double>(iterations) / n}};
+    write_text_atomically(dir / "summary.json", result.summary.dump(2) + "\n");
+  };
+
+  while (sim->frame() < scene.time.frames) {
+    const FrameRecord rec = sim->step();
+    result.frames.push_back(rec);
+    std::ostringstream rows;
+    rows.precision(17);
+    for (const IterationRecord& it : sim->last_summary().records)
+      rows << rec.frame << ',' << it.iteration << ',' << it.energy << ',' << it.gradient_norm << ',' << it.step << ','
+           << it.line_search_evaluations << ',' << it.time.total << '\n';
+    csv += rows.str();
+    // Order matters for resuming: outputs of the frame, then the checkpoint, then the summary.
+    writer.write_frame(*sim);
+    write_text_atomically(csv_path, csv);
+    sim->save_checkpoint(checkpoint);
+    write_summary();
+    if (options.on_frame) options.on_frame(*sim, &result.frames.back(), scene.time.frames);
+  }
+  if (result.frames.empty() || !options.resume || true) write_summary();
+  if (options.on_picture) options.on_picture(*sim, dir, true);
+  return result;
+}
+
+}  // namespace dd_opt::elastodynamics

@@ -1,0 +1,393 @@
+#include "dd_opt/elastodynamics/simulation.hpp"
+
+#include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/energy/nodal_quadratic.hpp"
+#include "dd_opt/isotropic/elasticity_models.hpp"
+#include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/solvers/registry.hpp"
+#include "dd_opt/stopping/characteristic_norm.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace dd_opt::elastodynamics {
+
+Eigen::VectorXd lumped_masses(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, double density) {
+  const int d = static_cast<int>(rest.cols());
+  Eigen::VectorXd m = Eigen::VectorXd::Zero(rest.rows());
+  for (Eigen::Index e = 0; e < elements.rows(); ++e) {
+    if (d == 3) {
+      Eigen::Matrix3d Dm;
+      for (int k = 0; k < 3; ++k) Dm.col(k) = (rest.row(elements(e, k + 1)) - rest.row(elements(e, 0))).transpose();
+      const double share = density * std::abs(Dm.determinant()) / 6.0 / 4.0;
+      for (int a = 0; a < 4; ++a) m[elements(e, a)] += share;
+    } else {
+      const Eigen::Vector2d p[3] = {rest.row(elements(e, 0)).transpose(), rest.row(elements(e, 1)).transpose(),
+                                    rest.row(elements(e, 2)).transpose()};
+      const Eigen::Vector2d e01 = p[1] - p[0], e02 = p[2] - p[0];
+      const double area = 0.5 * std::abs(e01.x() * e02.y() - e01.y() * e02.x());
+      // Interior angles and their cotangents.
+      double cot[3];
+      int obtuse = -1;
+      for (int a = 0; a < 3; ++a) {
+        const Eigen::Vector2d u = p[(a + 1) % 3] - p[a], w = p[(a + 2) % 3] - p[a];
+        const double cross = std::abs(u.x() * w.y() - u.y() * w.x());
+        cot[a] = u.dot(w) / std::max(cross, 1e-300);
+        if (u.dot(w) < 0.0) obtuse = a;
+      }
+      double share[3];
+      if (obtuse >= 0) {
+        for (int a = 0; a < 3; ++a) share[a] = (a == obtuse ? 0.5 : 0.25) * area;
+      } else {
+        for (int a = 0; a < 3; ++a) {
+          const int b = (a + 1) % 3, c = (a + 2) % 3;
+          // Voronoi area at a: (|ab|² cot c + |ac|² cot b) / 8.
+          share[a] = ((p[b] - p[a]).squaredNorm() * cot[c] + (p[c] - p[a]).squaredNorm() * cot[b]) / 8.0;
+        }
+      }
+      for (int a = 0; a < 3; ++a) m[elements(e, a)] += density * share[a];
+    }
+  }
+  return m;
+}
+
+double opposite_facet_norm_sq(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements) {
+  const int d = static_cast<int>(rest.cols());
+  Eigen::VectorXd l = Eigen::VectorXd::Zero(rest.rows());
+  for (Eigen::Index e = 0; e < elements.rows(); ++e) {
+    for (int a = 0; a <= d; ++a) {
+      if (d == 3) {
+        const Eigen::Vector3d p0 = rest.row(elements(e, (a + 1) % 4)).transpose();
+        const Eigen::Vector3d p1 = rest.row(elements(e, (a + 2) % 4)).transpose();
+        const Eigen::Vector3d p2 = rest.row(elements(e, (a + 3) % 4)).transpose();
+        l[elements(e, a)] += 0.5 * (p1 - p0).cross(p2 - p0).norm();
+      } else {
+        l[elements(e, a)] += (rest.row(elements(e, (a + 1) % 3)) - rest.row(elements(e, (a + 2) % 3))).norm();
+      }
+    }
+  }
+  return l.squaredNorm();
+}
+
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+Eigen::MatrixXd as_matrix(const Eigen::VectorXd& x, int d) {
+  return Eigen::Map<const RowMatrix>(x.data(), x.size() / d, d);
+}
+void from_matrix(const Eigen::MatrixXd& P, Eigen::VectorXd& x) {
+  x.resize(P.size());
+  Eigen::Map<RowMatrix>(x.data(), P.rows(), P.cols()) = P;
+}
+
+constexpr char kCheckpointMagic[8] = {'D', 'D', 'O', 'P', 'T', 'C', 'K', '1'};
+
+template <class Model, int d>
+class SimulationImpl final : public Simulation {
+  using Elastic = isotropic::SimplexEnergy<Model, d>;
+  using Inertia = NodalQuadratic<d>;
+  using Objective = ElementObjective<Inertia, Elastic>;
+
+ public:
+  SimulationImpl(const Scene& scene, Eigen::MatrixXd rest, Eigen::MatrixXi elements, Model model)
+      : scene_(scene),
+        rest_(std::move(rest)),
+        elements_(std::move(elements)),
+        model_(model),
+        h_(scene.time.dt),
+        masses_(lumped_masses(rest_, elements_, scene.material.density)),
+        objective_(static_cast<Index>(rest_.rows()),
+                   Inertia(std::vector<double>(masses_.data(), masses_.data() + masses_.size()),
+                           Eigen::VectorXd::Zero(rest_.size())),
+                   Elastic(rest_, elements_, model)),
+        script_(make_script()) {
+    objective_.set_weight(1, h_ * h_);
+    gravity_.setZero(d);
+    if (scene.gravity.enabled)
+      for (int k = 0; k < d; ++k) gravity_[k] = scene.gravity.vector[k];
+    // Initial state: the rest shape as modified by the script (onepoint, random, scaleF, fall).
+    Eigen::MatrixXd P = rest_;
+    script_.initialize(P);
+    from_matrix(P, x_);
+    v_.setZero(x_.size());
+    dx_elastic_.setZero(x_.size());
+    apply_fixed_set();
+    // CN target (reference §3.5): element 0's material, (n − 1)/n, h⁴.
+    CharacteristicNormInputs cn;
+    cn.tangent_frobenius_sq = isotropic::rest_tangent_frobenius_sq<d>(model_);
+    cn.l_norm_sq = opposite_facet_norm_sq(rest_, elements_);
+    cn.num_nodes = num_nodes();
+    cn.num_fixed_nodes = AnimationScript::kReferenceCnFixedNodes;
+    cn.time_step = h_;
+    cn_inputs_ = cn;
+    build_method();
+  }
+
+  FrameRecord step() override {
+    const auto start = std::chrono::steady_clock::now();
+    const Eigen::VectorXd x_n = x_;
+    Eigen::MatrixXd P = as_matrix(x_, d);
+    if (script_.step(P, h_)) {
+      from_matrix(P, x_);
+      apply_fixed_set();
+      build_method();  // the fixed set changed: new constant matrices and factorizations
+    } else {
+      from_matrix(P, x_);
+    }
+    const auto& fixed = objective_.fixed_dofs();
+    // Predictor x̃ and warm start.
+    Eigen::VectorXd& x_tilde = objective_.template term<0>().targets();
+    for (Eigen::Index i = 0; i < x_.size(); ++i) {
+      if (fixed[i]) {
+        x_tilde[i] = x_[i];
+        continue;
+      }
+      x_tilde[i] = x_n[i] + h_ * v_[i] + h_ * h_ * gravity_[i % d];
+    }
+    warm_start(x_n, x_tilde);
+    // Solve.
+    CharacteristicNormInputs cn = cn_inputs_;
+    cn.tolerance = scene_.tolerance.for_step(frame_);
+    StoppingCriteria stopping;
+    stopping.gradient_tolerance = characteristic_norm_target(cn);
+    stopping.max_iterations = scene_.solver.max_iterations;
+    stopping.min_iterations = 1;
+    method_->set_stopping(stopping);
+    summary_ = method_->solve(x_);
+    // Velocities and the elastic displacement for warm starts 3 and 4.
+    v_ = (x_ - x_n) / h_;
+    dx_elastic_ = x_ - x_tilde;
+    ++frame_;
+    FrameRecord rec;
+    rec.frame = frame_;
+    rec.iterations = summary_.iterations;
+    rec.converged = summary_.converged();
+    rec.grad_norm = summary_.final_gradient_norm;
+    rec.target = stopping.gradient_tolerance;
+    rec.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    rec.line_search_evaluations = summary_.line_search_evaluations;
+    rec.termination = std::string(to_string(summary_.termination));
+    rec.phases = summary_.time;
+    return rec;
+  }
+
+  int frame() const override { return frame_; }
+  int dimension() const override { return d; }
+  Index num_nodes() const override { return static_cast<Index>(rest_.rows()); }
+  Index num_elements() const override { return static_cast<Index>(elements_.rows()); }
+  const std::string& method() const override { return scene_.solver.method; }
+  Eigen::MatrixXd positions() const override { return as_matrix(x_, d); }
+  const Eigen::MatrixXi& elements() const override { return elements_; }
+  const Eigen::VectorXd& velocities() const override { return v_; }
+  const SolverSummary& last_summary() const override { return summary_; }
+  Index num_fixed_nodes() const override { return static_cast<Index>(script_.fixed_nodes().size()); }
+
+  std::vector<int> element_subdomains() const override {
+    const Decomposition* dec = method_->decomposition();
+    if (!dec) return {};
+    std::vector<int> label(elements_.rows(), 0);
+    for (Index s = 0; s < dec->num_subdomains(); ++s)
+      for (Index e : dec->subdomains[s].elements) label[e] = static_cast<int>(s);
+    return label;
+  }
+
+  Eigen::VectorXd linear_momentum() const override {
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(d);
+    for (Index v = 0; v < num_nodes(); ++v) p += masses_[v] * v_.template segment<d>(static_cast<Eigen::Index>(v) * d);
+    return p;
+  }
+
+  void save_checkpoint(const std::filesystem::path& path) const override {
+    const std::filesystem::path tmp = path.string() + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      if (!out) throw std::runtime_error(path.string() + ": cannot write the checkpoint");
+      const std::int64_t header[3] = {frame_, num_nodes(), d};
+      out.write(kCheckpointMagic, sizeof kCheckpointMagic);
+      out.write(reinterpret_cast<const char*>(header), sizeof header);
+      for (const Eigen::VectorXd* v : {&x_, &v_, &dx_elastic_})
+        out.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(v->size() * sizeof(double)));
+      if (!out) throw std::runtime_error(path.string() + ": writing the checkpoint failed");
+    }
+    std::filesystem::rename(tmp, path);
+  }
+
+  void load_checkpoint(const std::filesystem::path& path) override {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(path.string() + ": cannot open the checkpoint");
+    char magic[8];
+    std::int64_t header[3];
+    in.read(magic, sizeof magic);
+    in.read(reinterpret_cast<char*>(header), sizeof header);
+    if (!in || std::memcmp(magic, kCheckpointMagic, sizeof magic) != 0)
+      throw std::runtime_error(path.string() + ": not a dd_opt checkpoint");
+    if (header[1] != num_nodes() || header[2] != d)
+      throw std::runtime_error(path.string() + ": checkpoint of a mesh with " + std::to_string(header[1]) +
+                               " nodes in " + std::to_string(header[2]) + "D, this scene has " +
+                               std::to_string(num_nodes()) + " in " + std::to_string(d) + "D");
+    Eigen::VectorXd x(x_.size()), v(x_.size()), dx(x_.size());
+    for (Eigen::VectorXd* p : {&x, &v, &dx})
+      in.read(reinterpret_cast<char*>(p->data()), static_cast<std::streamsize>(p->size() * sizeof(double)));
+    if (!in) throw std::runtime_error(path.string() + ": truncated checkpoint");
+    // Replay the script to the checkpoint's frame (its motion depends only on its own state).
+    script_ = make_script();
+    Eigen::MatrixXd P = rest_;
+    script_.initialize(P);
+    for (std::int64_t k = 0; k < header[0]; ++k) script_.step(P, h_);
+    x_ = std::move(x);
+    v_ = std::move(v);
+    dx_elastic_ = std::move(dx);
+    frame_ = static_cast<int>(header[0]);
+    apply_fixed_set();
+    build_method();
+  }
+
+ private:
+  AnimationScript make_script() const {
+    AnimationOptions options;
+    options.handle_ratio = scene_.script.handle_ratio;
+    options.seed = scene_.script.seed;
+    if (scene_.mesh.is_grid()) {
+      const GridMesh grid = make_grid_mesh(*scene_.mesh.grid_resolution, scene_.size);
+      options.borders = std::make_pair(grid.left_column(), grid.right_column());
+    }
+    return AnimationScript::create(scene_.script.name, rest_, options);
+  }
+
+  void apply_fixed_set() {
+    std::vector<std::uint8_t> mask(static_cast<size_t>(x_.size()), 0);
+    for (Index v : script_.fixed_nodes())
+      for (int k = 0; k < d; ++k) mask[static_cast<size_t>(v) * d + k] = 1;
+    objective_.set_fixed_dofs(std::move(mask));
+  }
+
+  void warm_start(const Eigen::VectorXd& x_n, const Eigen::VectorXd& x_tilde) {
+    const auto& fixed = objective_.fixed_dofs();
+    Eigen::VectorXd delta = Eigen::VectorXd::Zero(x_.size());
+    switch (scene_.warm_start) {
+      case 0: break;
+      case 1: delta = h_ * v_; break;
+      case 2: delta = x_tilde - x_n; break;
+      case 3: delta = x_tilde - x_n + dx_elastic_; break;
+      case 4: delta = x_tilde - x_n + 0.5 * dx_elastic_; break;
+      case 5: {  // one Jacobi step on the projected Hessian's diagonal at xⁿ (handles moved)
+        Eigen::VectorXd x0 = x_, g;
+        for (Eigen::Index i = 0; i < x_.size(); ++i)
+          if (!fixed[i]) x0[i] = x_n[i];
+        SparseMatrix H;
+        objective_.value_gradient_hessian(x0, g, H);
+        const Eigen::VectorXd diag = H.diagonal();
+        for (Eigen::Index i = 0; i < x_.size(); ++i) delta[i] = diag[i] > 0.0 ? -g[i] / diag[i] : 0.0;
+        break;
+      }
+      default: throw std::invalid_argument("warm_start must be 0..5");
+    }
+    for (Eigen::Index i = 0; i < x_.size(); ++i)
+      if (!fixed[i]) x_[i] = x_n[i] + delta[i];
+  }
+
+  /// The per-coordinate constant matrix M + h² Σₑ Vₑ (2μ + λ) GₑGₑᵀ of L-BFGS-PD, identity on
+  /// fixed nodes.
+  SparseMatrix pd_matrix() const {
+    const Index n = num_nodes();
+    const auto& fixed = objective_.fixed_dofs();
+    auto node_fixed = [&](Index v) { return fixed[static_cast<size_t>(v) * d] != 0; };
+    const isotropic::LameParameters lame =
+        isotropic::lame_from_young_poisson(scene_.material.young, scene_.material.poisson);
+    const double stiffness = 2.0 * lame.mu + lame.lambda;
+    const Elastic& elastic = objective_.template term<1>();
+    std::vector<Eigen::Triplet<double, Index>> triplets;
+    for (Index v = 0; v < n; ++v) triplets.emplace_back(v, v, node_fixed(v) ? 1.0 : masses_[v]);
+    for (Index e = 0; e < num_elements(); ++e) {
+      const Eigen::Matrix<double, d, d> B = elastic.rest_edge_inverse(e);  // Dₘ⁻¹
+      Eigen::Matrix<double, d + 1, d> G;                                   // ∂F/∂x per coordinate
+      G.template bottomRows<d>() = B;
+      G.row(0) = -B.colwise().sum();
+      const Eigen::Matrix<double, d + 1, d + 1> K = h_ * h_ * elastic.rest_volume(e) * stiffness * G * G.transpose();
+      for (int a = 0; a <= d; ++a)
+        for (int b = 0; b <= d; ++b) {
+          const Index va = elements_(e, a), vb = elements_(e, b);
+          if (va >= vb && !node_fixed(va) && !node_fixed(vb)) triplets.emplace_back(va, vb, K(a, b));
+        }
+    }
+    SparseMatrix A(n, n);
+    A.setFromTriplets(triplets.begin(), triplets.end());
+    return A;
+  }
+
+  void build_method() {
+    auto registry = MethodRegistry<Objective>::with_defaults();
+    MethodContext<Objective> context;
+    context.objective = &objective_;
+    context.options.history = scene_.solver.history;
+    context.options.keep_records = true;
+    context.incidence = incidence_of(objective_.template term<1>(), num_nodes());
+    context.parts = PartCount{scene_.solver.subdomain_count(num_nodes()), 0};
+    if (scene_.solver.method == "lbfgs-pd") {
+      context.constant_matrix = pd_matrix();
+      context.constant_matrix_components = d;
+    }
+    if (!registry.contains(scene_.solver.method))
+      throw SceneError("method \"" + scene_.solver.method + "\" is not available for elastodynamics (available: " +
+                       join(registry.names()) + ")");
+    method_ = registry.create(scene_.solver.method, context);
+  }
+
+  static std::string join(const std::vector<std::string>& names) {
+    std::string out;
+    for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+    return out;
+  }
+
+  Scene scene_;
+  Eigen::MatrixXd rest_;
+  Eigen::MatrixXi elements_;
+  Model model_;
+  double h_;
+  Eigen::VectorXd masses_;
+  Objective objective_;
+  AnimationScript script_;
+  Eigen::VectorXd gravity_;
+  Eigen::VectorXd x_, v_, dx_elastic_;
+  CharacteristicNormInputs cn_inputs_;
+  std::unique_ptr<Method<Objective>> method_;
+  SolverSummary summary_;
+  int frame_ = 0;
+};
+
+template <int d>
+std::unique_ptr<Simulation> create_for_dimension(const Scene& scene, Eigen::MatrixXd rest, Eigen::MatrixXi elements) {
+  const isotropic::LameParameters lame =
+      isotropic::lame_from_young_poisson(scene.material.young, scene.material.poisson);
+  if (scene.material.model == MaterialModel::kFCR)
+    return std::make_unique<SimulationImpl<isotropic::FixedCorotational, d>>(
+        scene, std::move(rest), std::move(elements), isotropic::FixedCorotational{lame.mu, lame.lambda});
+  const auto p = scene.material.snh_parametrization == SnhParametrization::kSmith
+                     ? isotropic::SnhParametrization::kSmith
+                     : isotropic::SnhParametrization::kOriginal;
+  return std::make_unique<SimulationImpl<isotropic::StableNeoHookean, d>>(
+      scene, std::move(rest), std::move(elements), isotropic::StableNeoHookean::from_lame(lame, p));
+}
+
+}  // namespace
+
+std::unique_ptr<Simulation> Simulation::create(const Scene& scene, Eigen::MatrixXd rest_positions,
+                                               Eigen::MatrixXi elements) {
+  scene.validate();
+  const int d = static_cast<int>(rest_positions.cols());
+  if (d != scene.mesh.dimension)
+    throw SceneError("the scene is " + std::to_string(scene.mesh.dimension) + "D but the mesh has " +
+                     std::to_string(d) + " coordinates");
+  if (elements.cols() != d + 1)
+    throw SceneError("a " + std::to_string(d) + "D mesh needs elements of " + std::to_string(d + 1) + " nodes");
+  if (!scene.mesh.is_grid()) normalize_rest_positions(rest_positions, scene);
+  if (d == 3) return create_for_dimension<3>(scene, std::move(rest_positions), std::move(elements));
+  if (d == 2) return create_for_dimension<2>(scene, std::move(rest_positions), std::move(elements));
+  throw SceneError("only 2D and 3D meshes are supported");
+}
+
+}  // namespace dd_opt::elastodynamics
