@@ -1,1 +1,2 @@
-# tests for problems/elastodynamics
+dd_opt_add_test(test_elastodynamics_scene SOURCES test_scene.cpp test_animation.cpp LIBS dd_opt_elastodynamics)
+dd_opt_add_test(test_elastodynamics SOURCES test_simulation.cpp LIBS dd_opt_elastodynamics)
