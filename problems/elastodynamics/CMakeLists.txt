@@ -1,1 +1,13 @@
-# problems/elastodynamics
+# problems/elastodynamics: scenes, the original DOT scripts' importer, animation scripts
+# (and, later, the time stepper). One static library.
+add_library(dd_opt_elastodynamics STATIC
+  src/scene.cpp
+  src/dot_script.cpp
+  src/animation.cpp
+  src/simulation.cpp
+  src/simulate.cpp
+)
+add_library(dd_opt::elastodynamics ALIAS dd_opt_elastodynamics)
+target_include_directories(dd_opt_elastodynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(dd_opt_elastodynamics PUBLIC cxx_std_20)
+target_link_libraries(dd_opt_elastodynamics PUBLIC dd_opt::dd_opt dd_opt::isotropic dd_opt::mesh nlohmann_json::nlohmann_json)

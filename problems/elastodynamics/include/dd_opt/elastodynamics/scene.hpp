@@ -1,0 +1,204 @@
+#pragma once
+/// @file
+/// The description of one elastodynamics simulation (a "scene"), its JSON form, and the
+/// geometry helpers every scene needs (rest-shape normalisation, the 2D procedural grid).
+/// The JSON format is documented key by key in docs/scene-format.md.
+
+#include "dd_opt/core/types.hpp"
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace dd_opt::elastodynamics {
+
+/// Every error of the scene readers and of Scene::validate(). The message names the file (and
+/// line, for text scripts) or the JSON pointer of the offending field.
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class MaterialModel { kFCR, kSNH };
+/// How SNH turns (E, ν) into its parameters: kSmith applies Smith et al.'s λ ← λ + μ so the
+/// linearised material matches (E, ν); kOriginal uses the Lamé parameters unchanged as the
+/// original DOT code does (its SNH then behaves like ν_eff ≈ 0.325 for ν = 0.4; §2.3, §9.10).
+enum class SnhParametrization { kSmith, kOriginal };
+
+std::string_view to_string(MaterialModel m);              ///< "FCR" | "SNH"
+std::string_view to_string(SnhParametrization p);         ///< "smith" | "original"
+std::optional<MaterialModel> parse_material_model(std::string_view s);
+std::optional<SnhParametrization> parse_snh_parametrization(std::string_view s);
+
+/// Our solver method names, in the order of docs/scene-format.md:
+/// dot, pn, lbfgs-pd, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd, admm-pd, admm-dd.
+std::span<const std::string_view> method_names();
+bool is_known_method(std::string_view method);
+/// True for the methods that use a decomposition (dot, gsdd, lbfgs-jh, admm-dd).
+bool method_uses_subdomains(std::string_view method);
+
+/// Where the rest shape comes from: a mesh file, or (2D only) the procedural grid.
+struct MeshSource {
+  std::string path;                    ///< mesh file; empty for the grid. Absolute after loading.
+  std::optional<int> grid_resolution;  ///< set: the 2D grid of make_grid_mesh (target triangle count)
+  int dimension = 3;                   ///< 2 or 3
+  bool is_grid() const { return grid_resolution.has_value(); }
+  bool operator==(const MeshSource&) const = default;
+};
+
+/// Rotation of the rest shape about an axis through the origin, applied before rescaling.
+struct Rotation {
+  std::array<double, 3> axis{0.0, 0.0, 1.0};  ///< normalised when applied; must be non-zero
+  double degrees = 0.0;                        ///< right-hand rule about axis
+  bool operator==(const Rotation&) const = default;
+};
+
+struct Material {
+  MaterialModel model = MaterialModel::kFCR;
+  double young = 1e5;       ///< E (Pa)
+  double poisson = 0.4;     ///< ν, in (−1, 0.5)
+  double density = 1000.0;  ///< ρ (kg/m³; kg/m² in 2D)
+  SnhParametrization snh_parametrization = SnhParametrization::kSmith;
+  bool operator==(const Material&) const = default;
+};
+
+struct TimeSettings {
+  double dt = 0.025;  ///< h (s)
+  int frames = 400;   ///< number of time steps (the JSON may give `duration` instead)
+  double duration() const { return dt * frames; }
+  bool operator==(const TimeSettings&) const = default;
+};
+
+/// frames for a duration: ⌊duration/dt⌋, except that a quotient within 1e-9 (relative) of an
+/// integer rounds to it (the original truncates int(duration/dt), §9.21).
+int frames_from_duration(double duration, double dt);
+
+struct Gravity {
+  bool enabled = true;
+  std::array<double, 3> vector{0.0, -9.80665, 0.0};  ///< m/s²; y is up; 2D uses (x, y)
+  bool operator==(const Gravity&) const = default;
+};
+
+struct ScriptSettings {
+  std::string name = "null";   ///< one of script_names() (animation.hpp)
+  double handle_ratio = 0.01;  ///< in (0, 0.5)
+  std::uint64_t seed = 0;      ///< for `random`
+  bool operator==(const ScriptSettings&) const = default;
+};
+
+/// The original's default number of subdomains (a missing, 0 or 1 count becomes 4).
+inline constexpr int kDefaultSubdomains = 4;
+
+/// The original's `DOT -1 B` rule: ⌊n / B⌋ + 1 subdomains (integer division plus one, not a
+/// ceiling; horse7K 7476/1024 → 8, kingkong18K → 18, monkey18K → 18). Throws
+/// std::invalid_argument unless n ≥ 1 and B ≥ 1. (The original exits silently when this is 1;
+/// we run with one subdomain.)
+int subdomains_from_nodes_per_subdomain(Index num_nodes, int nodes_per_subdomain);
+
+struct SolverSettings {
+  std::string method = "dot";                ///< one of method_names()
+  std::optional<int> subdomains;             ///< explicit subdomain count (≥ 1)
+  std::optional<int> nodes_per_subdomain;    ///< alternative: ⌊n/B⌋ + 1 subdomains
+  int history = 5;                           ///< L-BFGS pairs (≥ 0)
+  int max_iterations = 10000;                ///< per time step (ADMM: the script's iteration count)
+  /// The subdomain count for a mesh of n nodes: subdomains, else the nodes_per_subdomain rule,
+  /// else kDefaultSubdomains.
+  int subdomain_count(Index num_nodes) const;
+  bool operator==(const SolverSettings&) const = default;
+};
+
+struct Tolerance {
+  double cn = 1e-5;              ///< characteristic-norm tolerance (reference §3.5)
+  std::vector<double> per_step;  ///< optional: step k uses per_step[k], later steps the last entry
+  /// The tolerance of time step k (0-based).
+  double for_step(int step) const;
+  bool operator==(const Tolerance&) const = default;
+};
+
+struct OutputSettings {
+  std::string dir = "output";  ///< relative paths are relative to the working directory
+  int every = 1;               ///< write every k-th step (≥ 1); step 0 and the final state always
+  bool obj = true;             ///< surface OBJ per written step
+  bool vtu = false;            ///< VTU per written step
+  bool png = false;            ///< rendered PNG per written step (when a renderer is available)
+  bool operator==(const OutputSettings&) const = default;
+};
+
+/// One simulation. Plain data with the defaults listed in docs/scene-format.md.
+struct Scene {
+  std::string name;                  ///< free text (the importer uses the script's file stem)
+  MeshSource mesh;
+  std::optional<Rotation> rotation;  ///< none by default
+  double size = 1.0;                 ///< largest bbox extent after rescaling (m)
+  Material material;
+  TimeSettings time;
+  Gravity gravity;
+  ScriptSettings script;
+  int warm_start = 2;                ///< 0..5 (reference §1.5)
+  SolverSettings solver;
+  Tolerance tolerance;
+  OutputSettings output;
+
+  /// Every problem found, each naming the field by its JSON pointer ("/material/poisson must be
+  /// in (-1, 0.5), got 0.5"). Empty when the scene is valid.
+  std::vector<std::string> validation_errors() const;
+  /// Throws SceneError with all validation_errors() (one per line) if there are any.
+  void validate() const;
+
+  bool operator==(const Scene&) const = default;
+};
+
+/// Reads a JSON scene (comments allowed). Unknown keys and type errors are reported with their
+/// JSON pointer ("scene.json: unknown key \"/material/youngs\""); a relative mesh path is
+/// resolved against the scene file's directory. The result is validated. Throws SceneError.
+Scene load_scene_json(const std::filesystem::path& path);
+/// Same from an already parsed document; `source` names it in messages and relative mesh paths
+/// are resolved against `base_dir` (left relative if base_dir is empty).
+Scene scene_from_json(const nlohmann::json& doc, std::string_view source = "<json>",
+                      const std::filesystem::path& base_dir = {});
+/// Parses JSON text (comments allowed) and calls scene_from_json.
+Scene scene_from_json_text(std::string_view text, std::string_view source = "<json>",
+                           const std::filesystem::path& base_dir = {});
+/// The JSON form of a scene: every key written, so scene_from_json(to_json(s)) == s.
+nlohmann::json to_json(const Scene& scene);
+/// Writes to_json(scene) with 2-space indentation. Throws SceneError if the file cannot be written.
+void save_scene_json(const Scene& scene, const std::filesystem::path& path);
+
+/// The reference's geometry preprocessing (§1.1) on rest positions (n × d): rotate about the
+/// axis through the origin (3D; in 2D only a rotation about ±z is allowed), scale uniformly so
+/// the largest bbox extent equals `size`, then translate the bbox minimum to the origin.
+void normalize_rest_positions(Eigen::MatrixXd& positions, const std::optional<Rotation>& rotation, double size);
+inline void normalize_rest_positions(Eigen::MatrixXd& positions, const Scene& scene) {
+  normalize_rest_positions(positions, scene.rotation, scene.size);
+}
+
+/// The 2D procedural grid of the original (`shape grid`, §7).
+///
+/// Rule: c = ⌊√(resolution / 2)⌋ cells per side (resolution is the target triangle count; at
+/// least 1 cell), (c+1)² nodes, 2c² triangles; resolution 1000 → 22 cells, 23 × 23 nodes, 968
+/// triangles. Node (row, col) has index row·(c+1) + col and position (col, row)·size/c, so rows run
+/// bottom to top and x grows fastest. Cell (row, col) with corners a = (row, col), b = (row, col+1),
+/// c = (row+1, col+1), d = (row+1, col) is split along its a–c diagonal (lower-left to upper-right)
+/// into the counter-clockwise triangles (a, b, c) and (a, c, d).
+struct GridMesh {
+  Eigen::MatrixXd nodes;      ///< (c+1)² × 2
+  Eigen::MatrixXi triangles;  ///< 2c² × 3, counter-clockwise, 0-based
+  int cells_per_side = 0;
+  int nodes_per_side() const { return cells_per_side + 1; }
+  /// First / last grid column, bottom to top (the 2D scripts' borders, reference §5.1).
+  std::vector<Index> left_column() const;
+  std::vector<Index> right_column() const;
+};
+int grid_cells_per_side(int resolution);
+GridMesh make_grid_mesh(int resolution, double size);
+
+}  // namespace dd_opt::elastodynamics

@@ -1,0 +1,571 @@
+#include "dd_opt/elastodynamics/scene.hpp"
+
+#include "dd_opt/elastodynamics/animation.hpp"
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+namespace dd_opt::elastodynamics {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr std::string_view kMethods[] = {"dot",      "pn",   "lbfgs-pd", "lbfgs-h", "lbfgs-hi",
+                                         "lbfgs-jh", "gsdd", "admm-pd",  "admm-dd"};
+
+/// Shortest round-trip text of a double.
+std::string num(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string join(std::span<const std::string_view> items) {
+  std::string s;
+  for (auto it : items) {
+    if (!s.empty()) s += ", ";
+    s += it;
+  }
+  return s;
+}
+
+// ---- JSON reading with pointer-named errors ------------------------------------------------------
+
+std::string pointer_token(std::string_view key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string_view source) : source_(source) {}
+
+  [[noreturn]] void fail(const std::string& message) const { throw SceneError(source_ + ": " + message); }
+
+  static std::string child(const std::string& ptr, std::string_view key) { return ptr + "/" + pointer_token(key); }
+  static std::string shown(const std::string& ptr) { return ptr.empty() ? std::string("/") : ptr; }
+
+  void type_error(const json& j, const std::string& ptr, std::string_view expected) const {
+    fail("\"" + shown(ptr) + "\" must be " + std::string(expected) + ", got " + j.type_name());
+  }
+
+  const json& object(const json& j, const std::string& ptr, std::initializer_list<std::string_view> allowed) const {
+    if (!j.is_object()) type_error(j, ptr, "an object");
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) {
+        std::string list;
+        for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail("unknown key \"" + child(ptr, it.key()) + "\" (allowed here: " + list + ")");
+      }
+    }
+    return j;
+  }
+
+  double number(const json& j, const std::string& ptr) const {
+    if (!j.is_number()) type_error(j, ptr, "a number");
+    return j.get<double>();
+  }
+
+  long long integer(const json& j, const std::string& ptr, long long lo, long long hi) const {
+    long long v = 0;
+    if (j.is_number_unsigned()) {
+      auto u = j.get<std::uint64_t>();
+      if (u > static_cast<std::uint64_t>(hi)) fail("\"" + ptr + "\" is out of range (" + std::to_string(u) + ")");
+      v = static_cast<long long>(u);
+    } else if (j.is_number_integer()) {
+      v = j.get<long long>();
+    } else if (j.is_number_float() && std::isfinite(j.get<double>()) && std::floor(j.get<double>()) == j.get<double>() &&
+               std::abs(j.get<double>()) < 9e15) {
+      v = static_cast<long long>(j.get<double>());
+    } else {
+      type_error(j, ptr, "an integer");
+    }
+    if (v < lo || v > hi) fail("\"" + ptr + "\" is out of range (" + std::to_string(v) + ")");
+    return v;
+  }
+
+  int int32(const json& j, const std::string& ptr) const {
+    return static_cast<int>(integer(j, ptr, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+  }
+
+  std::uint64_t uint64(const json& j, const std::string& ptr) const {
+    if (j.is_number_unsigned()) return j.get<std::uint64_t>();
+    return static_cast<std::uint64_t>(integer(j, ptr, 0, std::numeric_limits<long long>::max()));
+  }
+
+  bool boolean(const json& j, const std::string& ptr) const {
+    if (!j.is_boolean()) type_error(j, ptr, "a boolean");
+    return j.get<bool>();
+  }
+
+  std::string string(const json& j, const std::string& ptr) const {
+    if (!j.is_string()) type_error(j, ptr, "a string");
+    return j.get<std::string>();
+  }
+
+  /// Array of 3 numbers (2 accepted; z = 0).
+  std::array<double, 3> vec3(const json& j, const std::string& ptr) const {
+    if (!j.is_array() || (j.size() != 2 && j.size() != 3)) type_error(j, ptr, "an array of 2 or 3 numbers");
+    std::array<double, 3> v{0.0, 0.0, 0.0};
+    for (std::size_t i = 0; i < j.size(); ++i) v[i] = number(j[i], ptr + "/" + std::to_string(i));
+    return v;
+  }
+
+  /// Calls f(value, pointer) if `key` is present in `obj`.
+  template <class F>
+  void opt(const json& obj, const std::string& ptr, std::string_view key, F&& f) const {
+    auto it = obj.find(std::string(key));
+    if (it != obj.end()) f(*it, child(ptr, key));
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+// ---- names ----------------------------------------------------------------------------------------
+
+std::string_view to_string(MaterialModel m) { return m == MaterialModel::kFCR ? "FCR" : "SNH"; }
+std::string_view to_string(SnhParametrization p) { return p == SnhParametrization::kSmith ? "smith" : "original"; }
+
+std::optional<MaterialModel> parse_material_model(std::string_view s) {
+  if (s == "FCR") return MaterialModel::kFCR;
+  if (s == "SNH") return MaterialModel::kSNH;
+  return std::nullopt;
+}
+
+std::optional<SnhParametrization> parse_snh_parametrization(std::string_view s) {
+  if (s == "smith") return SnhParametrization::kSmith;
+  if (s == "original") return SnhParametrization::kOriginal;
+  return std::nullopt;
+}
+
+std::span<const std::string_view> method_names() { return kMethods; }
+
+bool is_known_method(std::string_view method) {
+  return std::find(std::begin(kMethods), std::end(kMethods), method) != std::end(kMethods);
+}
+
+bool method_uses_subdomains(std::string_view method) {
+  return method == "dot" || method == "gsdd" || method == "lbfgs-jh" || method == "admm-dd";
+}
+
+// ---- small helpers --------------------------------------------------------------------------------
+
+int frames_from_duration(double duration, double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("frames_from_duration: dt must be > 0");
+  if (!(duration >= 0.0) || !std::isfinite(duration))
+    throw std::invalid_argument("frames_from_duration: duration must be >= 0");
+  const double q = duration / dt;
+  if (q > static_cast<double>(std::numeric_limits<int>::max()))
+    throw std::invalid_argument("frames_from_duration: too many frames");
+  const double r = std::round(q);
+  if (std::abs(q - r) <= 1e-9 * std::max(1.0, r)) return static_cast<int>(r);
+  return static_cast<int>(std::floor(q));
+}
+
+int subdomains_from_nodes_per_subdomain(Index num_nodes, int nodes_per_subdomain) {
+  if (num_nodes < 1) throw std::invalid_argument("subdomains_from_nodes_per_subdomain: num_nodes must be >= 1");
+  if (nodes_per_subdomain < 1)
+    throw std::invalid_argument("subdomains_from_nodes_per_subdomain: nodes_per_subdomain must be >= 1");
+  return num_nodes / nodes_per_subdomain + 1;
+}
+
+int SolverSettings::subdomain_count(Index num_nodes) const {
+  if (subdomains) return *subdomains;
+  if (nodes_per_subdomain) return subdomains_from_nodes_per_subdomain(num_nodes, *nodes_per_subdomain);
+  return kDefaultSubdomains;
+}
+
+double Tolerance::for_step(int step) const {
+  if (per_step.empty()) return cn;
+  if (step < 0) step = 0;
+  return static_cast<std::size_t>(step) < per_step.size() ? per_step[static_cast<std::size_t>(step)]
+                                                          : per_step.back();
+}
+
+// ---- validation -----------------------------------------------------------------------------------
+
+std::vector<std::string> Scene::validation_errors() const {
+  std::vector<std::string> e;
+  auto finite = [](double v) { return std::isfinite(v); };
+
+  // mesh
+  if (mesh.dimension != 2 && mesh.dimension != 3)
+    e.push_back("/mesh/dimension must be 2 or 3, got " + std::to_string(mesh.dimension));
+  if (mesh.is_grid()) {
+    if (!mesh.path.empty()) e.push_back("/mesh: give either path or grid, not both");
+    if (mesh.dimension != 2) e.push_back("/mesh/grid is 2D only: /mesh/dimension must be 2");
+    if (*mesh.grid_resolution < 2)
+      e.push_back("/mesh/grid/resolution must be >= 2, got " + std::to_string(*mesh.grid_resolution));
+  } else if (mesh.path.empty()) {
+    e.push_back("/mesh/path is required (or /mesh/grid in 2D)");
+  }
+
+  // rotation
+  if (rotation) {
+    const auto& a = rotation->axis;
+    const double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    if (!finite(len) || !(len > 0.0)) e.push_back("/rotation/axis must be a finite non-zero vector");
+    if (!finite(rotation->degrees)) e.push_back("/rotation/degrees must be finite");
+    if (mesh.dimension == 2 && finite(len) && len > 0.0 && (a[0] != 0.0 || a[1] != 0.0))
+      e.push_back("/rotation/axis must be parallel to z in 2D");
+  }
+
+  if (!finite(size) || !(size > 0.0)) e.push_back("/size must be > 0, got " + num(size));
+
+  // material
+  if (!finite(material.young) || !(material.young > 0.0))
+    e.push_back("/material/young must be > 0, got " + num(material.young));
+  if (!finite(material.poisson) || !(material.poisson > -1.0 && material.poisson < 0.5))
+    e.push_back("/material/poisson must be in (-1, 0.5), got " + num(material.poisson));
+  if (!finite(material.density) || !(material.density > 0.0))
+    e.push_back("/material/density must be > 0, got " + num(material.density));
+
+  // time
+  if (!finite(time.dt) || !(time.dt > 0.0)) e.push_back("/time/dt must be > 0, got " + num(time.dt));
+  if (time.frames < 1) e.push_back("/time/frames must be >= 1, got " + std::to_string(time.frames));
+
+  // gravity
+  for (int i = 0; i < 3; ++i)
+    if (!finite(gravity.vector[static_cast<std::size_t>(i)]))
+      e.push_back("/gravity/vector/" + std::to_string(i) + " must be finite");
+
+  // script
+  if (auto kind = parse_script_kind(script.name); !kind) {
+    e.push_back("/script/name: unknown script \"" + script.name + "\" (known: " + join(script_names()) + ")");
+  } else if (mesh.dimension == 2 && script_requires_3d(*kind)) {
+    e.push_back("/script/name: \"" + script.name + "\" rotates about x and needs a 3D mesh");
+  }
+  if (!finite(script.handle_ratio) || !(script.handle_ratio > 0.0 && script.handle_ratio < 0.5))
+    e.push_back("/script/handle_ratio must be in (0, 0.5), got " + num(script.handle_ratio));
+
+  if (warm_start < 0 || warm_start > 5)
+    e.push_back("/warm_start must be in 0..5, got " + std::to_string(warm_start));
+
+  // solver
+  if (!is_known_method(solver.method))
+    e.push_back("/solver/method: unknown method \"" + solver.method + "\" (known: " + join(method_names()) + ")");
+  if (solver.subdomains && solver.nodes_per_subdomain)
+    e.push_back("/solver: give either subdomains or nodes_per_subdomain, not both");
+  if (solver.subdomains && *solver.subdomains < 1)
+    e.push_back("/solver/subdomains must be >= 1, got " + std::to_string(*solver.subdomains));
+  if (solver.nodes_per_subdomain && *solver.nodes_per_subdomain < 1)
+    e.push_back("/solver/nodes_per_subdomain must be >= 1, got " + std::to_string(*solver.nodes_per_subdomain));
+  if (solver.history < 0) e.push_back("/solver/history must be >= 0, got " + std::to_string(solver.history));
+  if (solver.max_iterations < 1)
+    e.push_back("/solver/max_iterations must be >= 1, got " + std::to_string(solver.max_iterations));
+
+  // tolerance
+  if (!finite(tolerance.cn) || !(tolerance.cn > 0.0)) e.push_back("/tolerance/cn must be > 0, got " + num(tolerance.cn));
+  for (std::size_t i = 0; i < tolerance.per_step.size(); ++i)
+    if (!finite(tolerance.per_step[i]) || !(tolerance.per_step[i] > 0.0))
+      e.push_back("/tolerance/per_step/" + std::to_string(i) + " must be > 0, got " + num(tolerance.per_step[i]));
+
+  // output
+  if (output.dir.empty()) e.push_back("/output/dir must not be empty");
+  if (output.every < 1) e.push_back("/output/every must be >= 1, got " + std::to_string(output.every));
+  return e;
+}
+
+void Scene::validate() const {
+  const auto errors = validation_errors();
+  if (errors.empty()) return;
+  std::string msg = "invalid scene";
+  if (!name.empty()) msg += " \"" + name + "\"";
+  msg += ":";
+  for (const auto& s : errors) msg += "\n  " + s;
+  throw SceneError(msg);
+}
+
+// ---- JSON -----------------------------------------------------------------------------------------
+
+Scene scene_from_json(const json& doc, std::string_view source, const std::filesystem::path& base_dir) {
+  const Reader r(source);
+  Scene s;
+  const std::string root;
+  r.object(doc, root,
+           {"name", "mesh", "rotation", "size", "material", "time", "gravity", "script", "warm_start", "solver",
+            "tolerance", "output"});
+
+  r.opt(doc, root, "name", [&](const json& j, const std::string& p) { s.name = r.string(j, p); });
+
+  // mesh (required)
+  {
+    auto it = doc.find("mesh");
+    if (it == doc.end()) r.fail("missing key \"/mesh\"");
+    const std::string p = "/mesh";
+    r.object(*it, p, {"path", "grid", "dimension"});
+    bool has_dim = false;
+    r.opt(*it, p, "path", [&](const json& j, const std::string& q) { s.mesh.path = r.string(j, q); });
+    r.opt(*it, p, "grid", [&](const json& j, const std::string& q) {
+      r.object(j, q, {"resolution"});
+      s.mesh.grid_resolution = 100;  // the original's default `resolution`
+      r.opt(j, q, "resolution", [&](const json& k, const std::string& t) { s.mesh.grid_resolution = r.int32(k, t); });
+    });
+    r.opt(*it, p, "dimension", [&](const json& j, const std::string& q) {
+      s.mesh.dimension = r.int32(j, q);
+      has_dim = true;
+    });
+    if (!has_dim) s.mesh.dimension = s.mesh.is_grid() ? 2 : 3;
+    if (!s.mesh.path.empty() && !base_dir.empty()) {
+      std::filesystem::path mp(s.mesh.path);
+      if (mp.is_relative()) s.mesh.path = (base_dir / mp).lexically_normal().string();
+    }
+  }
+
+  r.opt(doc, root, "rotation", [&](const json& j, const std::string& p) {
+    if (j.is_null()) return;
+    r.object(j, p, {"axis", "degrees"});
+    Rotation rot;
+    r.opt(j, p, "axis", [&](const json& k, const std::string& q) { rot.axis = r.vec3(k, q); });
+    r.opt(j, p, "degrees", [&](const json& k, const std::string& q) { rot.degrees = r.number(k, q); });
+    s.rotation = rot;
+  });
+
+  r.opt(doc, root, "size", [&](const json& j, const std::string& p) { s.size = r.number(j, p); });
+
+  r.opt(doc, root, "material", [&](const json& j, const std::string& p) {
+    r.object(j, p, {"model", "young", "poisson", "density", "snh_parametrization"});
+    r.opt(j, p, "model", [&](const json& k, const std::string& q) {
+      auto m = parse_material_model(r.string(k, q));
+      if (!m) r.fail("\"" + q + "\" must be \"FCR\" or \"SNH\", got \"" + k.get<std::string>() + "\"");
+      s.material.model = *m;
+    });
+    r.opt(j, p, "young", [&](const json& k, const std::string& q) { s.material.young = r.number(k, q); });
+    r.opt(j, p, "poisson", [&](const json& k, const std::string& q) { s.material.poisson = r.number(k, q); });
+    r.opt(j, p, "density", [&](const json& k, const std::string& q) { s.material.density = r.number(k, q); });
+    r.opt(j, p, "snh_parametrization", [&](const json& k, const std::string& q) {
+      auto m = parse_snh_parametrization(r.string(k, q));
+      if (!m) r.fail("\"" + q + "\" must be \"smith\" or \"original\", got \"" + k.get<std::string>() + "\"");
+      s.material.snh_parametrization = *m;
+    });
+  });
+
+  r.opt(doc, root, "time", [&](const json& j, const std::string& p) {
+    r.object(j, p, {"dt", "frames", "duration"});
+    if (j.contains("frames") && j.contains("duration")) r.fail("\"/time\": give either frames or duration, not both");
+    r.opt(j, p, "dt", [&](const json& k, const std::string& q) { s.time.dt = r.number(k, q); });
+    r.opt(j, p, "frames", [&](const json& k, const std::string& q) { s.time.frames = r.int32(k, q); });
+    r.opt(j, p, "duration", [&](const json& k, const std::string& q) {
+      const double d = r.number(k, q);
+      if (!(s.time.dt > 0.0) || !std::isfinite(s.time.dt)) r.fail("\"/time/dt\" must be > 0, got " + num(s.time.dt));
+      if (!(d > 0.0) || !std::isfinite(d)) r.fail("\"" + q + "\" must be > 0, got " + num(d));
+      s.time.frames = frames_from_duration(d, s.time.dt);
+    });
+  });
+
+  r.opt(doc, root, "gravity", [&](const json& j, const std::string& p) {
+    if (j.is_boolean()) {
+      s.gravity.enabled = j.get<bool>();
+      return;
+    }
+    if (!j.is_object()) r.type_error(j, p, "a boolean or an object");
+    r.object(j, p, {"enabled", "vector"});
+    r.opt(j, p, "enabled", [&](const json& k, const std::string& q) { s.gravity.enabled = r.boolean(k, q); });
+    r.opt(j, p, "vector", [&](const json& k, const std::string& q) { s.gravity.vector = r.vec3(k, q); });
+  });
+
+  r.opt(doc, root, "script", [&](const json& j, const std::string& p) {
+    r.object(j, p, {"name", "handle_ratio", "seed"});
+    r.opt(j, p, "name", [&](const json& k, const std::string& q) { s.script.name = r.string(k, q); });
+    r.opt(j, p, "handle_ratio", [&](const json& k, const std::string& q) { s.script.handle_ratio = r.number(k, q); });
+    r.opt(j, p, "seed", [&](const json& k, const std::string& q) { s.script.seed = r.uint64(k, q); });
+  });
+
+  r.opt(doc, root, "warm_start", [&](const json& j, const std::string& p) { s.warm_start = r.int32(j, p); });
+
+  r.opt(doc, root, "solver", [&](const json& j, const std::string& p) {
+    r.object(j, p, {"method", "subdomains", "nodes_per_subdomain", "history", "max_iterations"});
+    r.opt(j, p, "method", [&](const json& k, const std::string& q) { s.solver.method = r.string(k, q); });
+    r.opt(j, p, "subdomains", [&](const json& k, const std::string& q) { s.solver.subdomains = r.int32(k, q); });
+    r.opt(j, p, "nodes_per_subdomain",
+          [&](const json& k, const std::string& q) { s.solver.nodes_per_subdomain = r.int32(k, q); });
+    r.opt(j, p, "history", [&](const json& k, const std::string& q) { s.solver.history = r.int32(k, q); });
+    r.opt(j, p, "max_iterations", [&](const json& k, const std::string& q) { s.solver.max_iterations = r.int32(k, q); });
+  });
+
+  r.opt(doc, root, "tolerance", [&](const json& j, const std::string& p) {
+    r.object(j, p, {"cn", "per_step"});
+    r.opt(j, p, "cn", [&](const json& k, const std::string& q) { s.tolerance.cn = r.number(k, q); });
+    r.opt(j, p, "per_step", [&](const json& k, const std::string& q) {
+      if (!k.is_array()) r.type_error(k, q, "an array of numbers");
+      s.tolerance.per_step.clear();
+      for (std::size_t i = 0; i < k.size(); ++i) s.tolerance.per_step.push_back(r.number(k[i], q + "/" + std::to_string(i)));
+    });
+  });
+
+  r.opt(doc, root, "output", [&](const json& j, const std::string& p) {
+    r.object(j, p, {"dir", "every", "obj", "vtu", "png"});
+    r.opt(j, p, "dir", [&](const json& k, const std::string& q) { s.output.dir = r.string(k, q); });
+    r.opt(j, p, "every", [&](const json& k, const std::string& q) { s.output.every = r.int32(k, q); });
+    r.opt(j, p, "obj", [&](const json& k, const std::string& q) { s.output.obj = r.boolean(k, q); });
+    r.opt(j, p, "vtu", [&](const json& k, const std::string& q) { s.output.vtu = r.boolean(k, q); });
+    r.opt(j, p, "png", [&](const json& k, const std::string& q) { s.output.png = r.boolean(k, q); });
+  });
+
+  const auto errors = s.validation_errors();
+  if (!errors.empty()) {
+    std::string msg = std::string(source) + ": invalid scene:";
+    for (const auto& e : errors) msg += "\n  " + e;
+    throw SceneError(msg);
+  }
+  return s;
+}
+
+Scene scene_from_json_text(std::string_view text, std::string_view source, const std::filesystem::path& base_dir) {
+  json doc;
+  try {
+    doc = json::parse(text.begin(), text.end(), /*cb=*/nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
+  } catch (const json::parse_error& e) {
+    throw SceneError(std::string(source) + ": JSON syntax error: " + e.what());
+  }
+  return scene_from_json(doc, source, base_dir);
+}
+
+Scene load_scene_json(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path.string() + ": cannot open scene file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  return scene_from_json_text(text, path.string(), path.parent_path());
+}
+
+json to_json(const Scene& s) {
+  json j;
+  j["name"] = s.name;
+  json mesh;
+  if (s.mesh.is_grid()) mesh["grid"] = {{"resolution", *s.mesh.grid_resolution}};
+  if (!s.mesh.path.empty() || !s.mesh.is_grid()) mesh["path"] = s.mesh.path;
+  mesh["dimension"] = s.mesh.dimension;
+  j["mesh"] = mesh;
+  if (s.rotation) j["rotation"] = {{"axis", s.rotation->axis}, {"degrees", s.rotation->degrees}};
+  j["size"] = s.size;
+  j["material"] = {{"model", to_string(s.material.model)},
+                   {"young", s.material.young},
+                   {"poisson", s.material.poisson},
+                   {"density", s.material.density},
+                   {"snh_parametrization", to_string(s.material.snh_parametrization)}};
+  j["time"] = {{"dt", s.time.dt}, {"frames", s.time.frames}};
+  j["gravity"] = {{"enabled", s.gravity.enabled}, {"vector", s.gravity.vector}};
+  j["script"] = {{"name", s.script.name}, {"handle_ratio", s.script.handle_ratio}, {"seed", s.script.seed}};
+  j["warm_start"] = s.warm_start;
+  json solver = {{"method", s.solver.method}, {"history", s.solver.history}, {"max_iterations", s.solver.max_iterations}};
+  if (s.solver.subdomains) solver["subdomains"] = *s.solver.subdomains;
+  if (s.solver.nodes_per_subdomain) solver["nodes_per_subdomain"] = *s.solver.nodes_per_subdomain;
+  j["solver"] = solver;
+  json tol = {{"cn", s.tolerance.cn}};
+  if (!s.tolerance.per_step.empty()) tol["per_step"] = s.tolerance.per_step;
+  j["tolerance"] = tol;
+  j["output"] = {{"dir", s.output.dir},
+                 {"every", s.output.every},
+                 {"obj", s.output.obj},
+                 {"vtu", s.output.vtu},
+                 {"png", s.output.png}};
+  return j;
+}
+
+void save_scene_json(const Scene& scene, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw SceneError(path.string() + ": cannot write scene file");
+  out << to_json(scene).dump(2) << '\n';
+  if (!out) throw SceneError(path.string() + ": write failed");
+}
+
+// ---- geometry -------------------------------------------------------------------------------------
+
+void normalize_rest_positions(Eigen::MatrixXd& X, const std::optional<Rotation>& rotation, double size) {
+  const auto d = X.cols();
+  if (d != 2 && d != 3) throw std::invalid_argument("normalize_rest_positions: positions must have 2 or 3 columns");
+  if (X.rows() == 0) throw std::invalid_argument("normalize_rest_positions: no positions");
+  if (!(size > 0.0) || !std::isfinite(size)) throw std::invalid_argument("normalize_rest_positions: size must be > 0");
+  if (rotation) {
+    Eigen::Vector3d axis(rotation->axis[0], rotation->axis[1], rotation->axis[2]);
+    const double len = axis.norm();
+    if (!(len > 0.0) || !std::isfinite(len))
+      throw std::invalid_argument("normalize_rest_positions: rotation axis must be non-zero");
+    axis /= len;
+    const double rad = rotation->degrees * std::numbers::pi / 180.0;
+    if (d == 3) {
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(rad, axis).toRotationMatrix();
+      X = (X * R.transpose()).eval();
+    } else {
+      if (axis.x() != 0.0 || axis.y() != 0.0)
+        throw std::invalid_argument("normalize_rest_positions: a 2D rotation must be about the z axis");
+      const double a = axis.z() > 0 ? rad : -rad;
+      Eigen::Matrix2d R;
+      R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+      X = (X * R.transpose()).eval();
+    }
+  }
+  const Eigen::RowVectorXd lo = X.colwise().minCoeff();
+  const Eigen::RowVectorXd hi = X.colwise().maxCoeff();
+  const double extent = (hi - lo).maxCoeff();
+  if (!(extent > 0.0) || !std::isfinite(extent))
+    throw std::invalid_argument("normalize_rest_positions: the positions have a zero or non-finite extent");
+  const double scale = size / extent;
+  X = ((X.rowwise() - lo) * scale).eval();
+}
+
+int grid_cells_per_side(int resolution) {
+  if (resolution < 2) throw std::invalid_argument("grid_cells_per_side: resolution must be >= 2");
+  const int c = static_cast<int>(std::floor(std::sqrt(static_cast<double>(resolution) / 2.0)));
+  return std::max(1, c);
+}
+
+GridMesh make_grid_mesh(int resolution, double size) {
+  if (!(size > 0.0) || !std::isfinite(size)) throw std::invalid_argument("make_grid_mesh: size must be > 0");
+  GridMesh g;
+  const int c = grid_cells_per_side(resolution);
+  const int m = c + 1;
+  g.cells_per_side = c;
+  g.nodes.resize(static_cast<Eigen::Index>(m) * m, 2);
+  for (int row = 0; row < m; ++row)
+    for (int col = 0; col < m; ++col) {
+      const Eigen::Index v = static_cast<Eigen::Index>(row) * m + col;
+      g.nodes(v, 0) = size * col / c;
+      g.nodes(v, 1) = size * row / c;
+    }
+  g.triangles.resize(2 * static_cast<Eigen::Index>(c) * c, 3);
+  Eigen::Index t = 0;
+  for (int row = 0; row < c; ++row)
+    for (int col = 0; col < c; ++col) {
+      const int a = row * m + col, b = a + 1, cc = a + m + 1, dd = a + m;
+      g.triangles.row(t++) << a, b, cc;
+      g.triangles.row(t++) << a, cc, dd;
+    }
+  return g;
+}
+
+std::vector<Index> GridMesh::left_column() const {
+  std::vector<Index> v;
+  const int m = nodes_per_side();
+  for (int row = 0; row < m; ++row) v.push_back(row * m);
+  return v;
+}
+
+std::vector<Index> GridMesh::right_column() const {
+  std::vector<Index> v;
+  const int m = nodes_per_side();
+  for (int row = 0; row < m; ++row) v.push_back(row * m + m - 1);
+  return v;
+}
+
+}  // namespace dd_opt::elastodynamics
