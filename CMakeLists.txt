@@ -25,7 +25,7 @@ target_include_directories(dd_opt INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(dd_opt INTERFACE cxx_std_20)
 target_link_libraries(dd_opt INTERFACE
-  Eigen3::Eigen TBB::tbb CHOLMOD::CHOLMOD METIS::METIS nlohmann_json::nlohmann_json)
+  Eigen3::Eigen TBB::tbb CHOLMOD::CHOLMOD METIS::METIS nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 
 include(dd_optInstall)
 

@@ -5,4 +5,6 @@
 namespace dd_opt::cli {
 /// Registers `simulate` and `demo` on `app`.
 void add_simulate_commands(CLI::App& app);
+/// Registers `bench`.
+void add_bench_command(CLI::App& app);
 }  // namespace dd_opt::cli

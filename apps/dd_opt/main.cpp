@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   CLI::App app{"dd_opt: domain-decomposed quasi-Newton optimization on meshes"};
   app.require_subcommand(1);
   dd_opt::cli::add_simulate_commands(app);
+  dd_opt::cli::add_bench_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

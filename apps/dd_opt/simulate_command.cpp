@@ -37,6 +37,8 @@ struct SimulateArgs {
   std::string mesh_dir;
   bool vtu = false;
   bool quiet = false;
+  bool no_pictures = false;
+  int subdomains = 0;
 };
 
 fs::path default_mesh_dir() {
@@ -84,6 +86,10 @@ int run_simulate(const SimulateArgs& a) {
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
   Scene scene = load_any_scene(a);
   if (a.vtu) scene.output.vtu = true;
+  if (a.subdomains > 0) {
+    scene.solver.subdomains = a.subdomains;
+    scene.solver.nodes_per_subdomain.reset();
+  }
   SimulateOptions options;
   if (!a.out.empty()) options.out_dir = a.out;
   if (a.frames > 0) options.frames = a.frames;
@@ -123,9 +129,10 @@ int run_simulate(const SimulateArgs& a) {
   };
 #ifdef DD_OPT_HAVE_RENDER
   render::RenderOptions picture;
-  options.on_picture = [&](const Simulation& sim, const fs::path& dir, bool last) {
-    render_picture(sim, dir, last, picture);
-  };
+  if (!a.no_pictures)
+    options.on_picture = [&](const Simulation& sim, const fs::path& dir, bool last) {
+      render_picture(sim, dir, last, picture);
+    };
 #endif
   const SimulateResult result = simulate(scene, options);
   const auto& s = result.summary;
@@ -156,6 +163,9 @@ void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
   cmd->add_flag("--resume", a.resume, "continue from OUT/checkpoint.bin");
   cmd->add_flag("--vtu", a.vtu, "also write a VTU per frame and a .pvd series");
   cmd->add_flag("--quiet", a.quiet, "no progress output");
+  cmd->add_flag("--no-pictures", a.no_pictures, "do not render first.png / last.png");
+  cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot / lbfgs-jh (overrides the scene)")
+      ->check(CLI::PositiveNumber);
 }
 
 }  // namespace

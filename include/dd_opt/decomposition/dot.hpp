@@ -23,6 +23,7 @@
 /// (block Jacobi).
 
 #include "dd_opt/decomposition/decomposition.hpp"
+#include "dd_opt/linear/blas_threads.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/parallel/shared_memory_backend.hpp"
 #include "dd_opt/solvers/initial_inverse_hessian.hpp"
@@ -101,6 +102,7 @@ class DecomposedInverse {
     }
     detail::Stopwatch sw;
     std::atomic<int> failed{-1};
+    const ScopedSingleThreadedBlas single_threaded_blas;  // subdomains run in parallel instead
     backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
       matrices_.gather(H_, s);
       const LinearSolverStatus st =
@@ -125,6 +127,7 @@ class DecomposedInverse {
   /// r = H₀⁻¹ q.
   void apply(const Vector& q, Vector& r, PhaseTimes&) {
     detail::Stopwatch sw;
+    const ScopedSingleThreadedBlas single_threaded_blas;
     const bool symmetric = options_.merge == MergeWeighting::kSymmetric;
     backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
       const auto& dofs = decomposition_.subdomains[s].dofs;

@@ -1,0 +1,238 @@
+// `dd_opt bench`: scenes × methods at the same tolerance, each run in its own process (so peak
+// memory is per run), medians over repeats, a table on stdout and bench.json / bench.md.
+#include "commands.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <link.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace dd_opt::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct BenchArgs {
+  std::vector<std::string> scenes;
+  std::vector<std::string> methods{"dot", "pn", "lbfgs-pd", "lbfgs-h"};
+  int frames = 40;
+  int repeats = 3;
+  int threads = 2;
+  std::string out = "bench_out";
+  std::string data_dir;
+  std::vector<int> sweep;  // subdomain counts for DOT (iterations against subdomains)
+  std::string sweep_scene;
+};
+
+struct RunResult {
+  bool ok = false;
+  double s_per_frame = 0, it_per_frame = 0, ls_per_frame = 0, peak_rss_mb = 0;
+  bool all_converged = false;
+  std::map<std::string, double> shares;
+  nlohmann::json summary;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// The BLAS library CHOLMOD resolves to in this process (after the dynamic linker).
+std::string loaded_blas() {
+  std::string found;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* data) {
+        const std::string name = info->dlpi_name ? info->dlpi_name : "";
+        if (name.find("libblas") != std::string::npos || name.find("openblas") != std::string::npos ||
+            name.find("atlas") != std::string::npos) {
+          auto& out = *static_cast<std::string*>(data);
+          std::error_code ec;
+          out = fs::weakly_canonical(name, ec).string();
+        }
+        return 0;
+      },
+      &found);
+  return found.empty() ? "unknown" : found;
+}
+
+RunResult run_one(const std::string& scene, const std::string& method, int frames, int threads,
+                  const fs::path& dir, const std::string& data_dir, int subdomains) {
+  RunResult r;
+  fs::remove_all(dir);
+  std::vector<std::string> args = {"/proc/self/exe", "simulate", scene, "--method", method, "--frames",
+                                   std::to_string(frames), "--out", dir.string(), "--quiet", "--threads",
+                                   std::to_string(threads), "--no-pictures"};
+  if (!data_dir.empty()) {
+    args.push_back("--mesh-dir");
+    args.push_back((fs::path(data_dir) / "tet").string());
+  }
+  if (subdomains > 0) {
+    args.push_back("--subdomains");
+    args.push_back(std::to_string(subdomains));
+  }
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid;
+  if (posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv.data(), environ) != 0) return r;
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  r.peak_rss_mb = usage.ru_maxrss / 1024.0;
+  std::ifstream in(dir / "summary.json");
+  if (!in) return r;
+  r.summary = nlohmann::json::parse(in);
+  const auto& f = r.summary["frames"];
+  if (f.empty()) return r;
+  double total = 0, iters = 0, ls = 0;
+  std::map<std::string, double> split;
+  bool conv = true;
+  for (const auto& fr : f) {
+    total += fr["time_s"].get<double>();
+    iters += fr["iterations"].get<double>();
+    ls += fr["line_search_evaluations"].get<double>();
+    conv = conv && fr["converged"].get<bool>();
+    for (auto& [k, v] : fr["time_split_s"].items()) split[k] += v.get<double>();
+  }
+  r.ok = true;
+  r.all_converged = conv;
+  r.s_per_frame = total / f.size();
+  r.it_per_frame = iters / f.size();
+  r.ls_per_frame = ls / f.size();
+  for (auto& [k, v] : split) r.shares[k] = total > 0 ? v / total : 0.0;
+  return r;
+}
+
+std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+int run_bench(const BenchArgs& a) {
+  if (a.scenes.empty()) throw std::runtime_error("bench: give at least one scene");
+  fs::create_directories(a.out);
+  nlohmann::json out;
+  out["blas"] = loaded_blas();
+  out["frames"] = a.frames;
+  out["repeats"] = a.repeats;
+  out["threads"] = a.threads;
+  out["runs"] = nlohmann::json::array();
+  out["results"] = nlohmann::json::array();
+  std::ostringstream md;
+  md << "| scene | method | s/frame | it/frame | ls evals/frame | gradient | hessian | factorization | back-solves | "
+        "line search | peak MB | converged |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::printf("%-28s %-9s %9s %9s %8s %6s %6s %6s %6s %6s %8s %s\n", "scene", "method", "s/frame", "it/frame",
+              "ls/frame", "grad", "hess", "fact", "solve", "ls", "peakMB", "conv");
+  for (const auto& scene : a.scenes) {
+    for (const auto& method : a.methods) {
+      std::vector<double> t, it, ls, mem;
+      std::map<std::string, std::vector<double>> shares;
+      bool conv = true, ok = true;
+      for (int rep = 0; rep < a.repeats; ++rep) {
+        const fs::path dir = fs::path(a.out) / "runs" / (stem(scene) + "_" + method + "_" + std::to_string(rep));
+        RunResult r = run_one(scene, method, a.frames, a.threads, dir, a.data_dir, 0);
+        if (!r.ok) {
+          ok = false;
+          break;
+        }
+        t.push_back(r.s_per_frame);
+        it.push_back(r.it_per_frame);
+        ls.push_back(r.ls_per_frame);
+        mem.push_back(r.peak_rss_mb);
+        for (auto& [k, v] : r.shares) shares[k].push_back(v);
+        conv = conv && r.all_converged;
+        out["runs"].push_back({{"scene", scene}, {"method", method}, {"repeat", rep}, {"s_per_frame", r.s_per_frame},
+                               {"it_per_frame", r.it_per_frame}, {"peak_rss_mb", r.peak_rss_mb},
+                               {"all_converged", r.all_converged}, {"dir", dir.string()}});
+      }
+      if (!ok) {
+        std::printf("%-28s %-9s failed (see %s)\n", stem(scene).c_str(), method.c_str(), a.out.c_str());
+        md << "| " << stem(scene) << " | " << method << " | failed | | | | | | | | | |\n";
+        continue;
+      }
+      auto sh = [&](const char* k) { return median(shares[k]); };
+      std::printf("%-28s %-9s %9.3f %9.1f %8.1f %5.0f%% %5.0f%% %5.0f%% %5.0f%% %5.0f%% %8.0f %s\n",
+                  stem(scene).c_str(), method.c_str(), median(t), median(it), median(ls), 100 * sh("gradient"),
+                  100 * sh("hessian"), 100 * sh("factorization"), 100 * sh("direction"), 100 * sh("line_search"),
+                  median(mem), conv ? "yes" : "NO");
+      std::fflush(stdout);
+      char row[512];
+      std::snprintf(row, sizeof row,
+                    "| %s | %s | %.3f | %.1f | %.1f | %.0f%% | %.0f%% | %.0f%% | %.0f%% | %.0f%% | %.0f | %s |\n",
+                    stem(scene).c_str(), method.c_str(), median(t), median(it), median(ls), 100 * sh("gradient"),
+                    100 * sh("hessian"), 100 * sh("factorization"), 100 * sh("direction"), 100 * sh("line_search"),
+                    median(mem), conv ? "yes" : "no");
+      md << row;
+      out["results"].push_back({{"scene", scene}, {"method", method}, {"s_per_frame_median", median(t)},
+                                {"s_per_frame_all", t}, {"it_per_frame", median(it)},
+                                {"ls_evaluations_per_frame", median(ls)}, {"peak_rss_mb", median(mem)},
+                                {"time_shares", {{"gradient", sh("gradient")}, {"hessian", sh("hessian")},
+                                                 {"factorization", sh("factorization")},
+                                                 {"back_solves_and_lbfgs", sh("direction")},
+                                                 {"line_search", sh("line_search")}}},
+                                {"all_converged", conv}});
+    }
+  }
+  if (!a.sweep.empty()) {
+    const std::string scene = a.sweep_scene.empty() ? a.scenes.front() : a.sweep_scene;
+    md << "\nDOT iterations per frame against the number of subdomains (" << stem(scene) << ")\n\n"
+       << "| subdomains | it/frame | s/frame |\n|---|---|---|\n";
+    out["subdomain_sweep"] = nlohmann::json::array();
+    std::printf("\nDOT subdomain sweep on %s\n%10s %9s %9s\n", stem(scene).c_str(), "subdomains", "it/frame", "s/frame");
+    for (int parts : a.sweep) {
+      const fs::path dir = fs::path(a.out) / "runs" / (stem(scene) + "_dot_sweep" + std::to_string(parts));
+      RunResult r = run_one(scene, "dot", a.frames, a.threads, dir, a.data_dir, parts);
+      if (!r.ok) continue;
+      std::printf("%10d %9.1f %9.3f\n", parts, r.it_per_frame, r.s_per_frame);
+      md << "| " << parts << " | " << r.it_per_frame << " | " << r.s_per_frame << " |\n";
+      out["subdomain_sweep"].push_back({{"subdomains", parts}, {"it_per_frame", r.it_per_frame},
+                                        {"s_per_frame", r.s_per_frame}, {"dir", dir.string()}});
+    }
+  }
+  md << "\nBLAS: " << out["blas"].get<std::string>() << "; " << a.frames << " frames, median of " << a.repeats
+     << " runs, " << a.threads << " threads.\n";
+  std::ofstream(fs::path(a.out) / "bench.json") << out.dump(2) << "\n";
+  std::ofstream(fs::path(a.out) / "bench.md") << md.str();
+  std::printf("\nBLAS: %s\nwrote %s/bench.json and %s/bench.md\n", out["blas"].get<std::string>().c_str(),
+              a.out.c_str(), a.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  static BenchArgs args;
+  CLI::App* cmd = app.add_subcommand("bench", "benchmark scenes x methods: s/frame, iterations, time split, memory");
+  cmd->add_option("scenes", args.scenes, "scene files (.json or original DOT .txt scripts)")->required();
+  cmd->add_option("--methods", args.methods, "methods to compare")->delimiter(',');
+  cmd->add_option("--frames", args.frames, "time steps per run")->check(CLI::PositiveNumber);
+  cmd->add_option("--repeats", args.repeats, "runs per configuration (the median is reported)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", args.threads, "threads per run")->check(CLI::PositiveNumber);
+  cmd->add_option("--out", args.out, "output directory (bench.json, bench.md, runs/)");
+  cmd->add_option("--data-dir", args.data_dir,
+                  "the shared data directory; DOT scripts' meshes are looked up in DATA_DIR/tet");
+  cmd->add_option("--sweep-subdomains", args.sweep, "DOT subdomain counts to sweep, e.g. 1,2,4,8,16,32,64")
+      ->delimiter(',');
+  cmd->add_option("--sweep-scene", args.sweep_scene, "scene of the sweep (default: the first scene)");
+  cmd->final_callback([] {
+    if (run_bench(args) != 0) throw CLI::RuntimeError(1);
+  });
+}
+
+}  // namespace dd_opt::cli

@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// Keeps a multithreaded BLAS out of the way while many factorizations run in parallel.
+///
+/// CHOLMOD's supernodal factorization calls BLAS. When DOT factors or back-solves its
+/// subdomains concurrently on TBB's threads, a BLAS that also spawns its own threads (OpenBLAS's
+/// pthreads build, Debian's default) oversubscribes the cores and serializes on its internal
+/// locks; measured on bunny5K with 6 subdomains on 2 cores, the factorizations took 3–5× longer.
+/// `ScopedSingleThreadedBlas` sets the BLAS to one thread for its lifetime when the loaded BLAS
+/// offers a run-time switch (OpenBLAS: `openblas_set_num_threads`), and does nothing otherwise.
+
+#include <dlfcn.h>
+
+namespace dd_opt {
+
+class ScopedSingleThreadedBlas {
+ public:
+  ScopedSingleThreadedBlas() {
+    static const Api api = lookup();
+    api_ = &api;
+    if (api_->set && api_->get) {
+      previous_ = api_->get();
+      if (previous_ != 1) api_->set(1);
+    }
+  }
+  ~ScopedSingleThreadedBlas() {
+    if (api_->set && previous_ > 1) api_->set(previous_);
+  }
+  ScopedSingleThreadedBlas(const ScopedSingleThreadedBlas&) = delete;
+  ScopedSingleThreadedBlas& operator=(const ScopedSingleThreadedBlas&) = delete;
+
+ private:
+  struct Api {
+    void (*set)(int) = nullptr;
+    int (*get)() = nullptr;
+  };
+  static Api lookup() {
+    Api api;
+    api.set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+    api.get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+    return api;
+  }
+  const Api* api_ = nullptr;
+  int previous_ = 1;
+};
+
+}  // namespace dd_opt
