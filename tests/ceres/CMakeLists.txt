@@ -1,0 +1,7 @@
+# Reference checks against Ceres Solver (Debian's libceres-dev 2.1): the same energies written
+# independently as Ceres cost functions / first-order functions, minimized by Ceres, and the
+# minima compared with dd_opt's. Turn off with -DDD_OPT_WITH_CERES_TESTS=OFF.
+find_package(Ceres 2.1 REQUIRED)
+dd_opt_add_test(test_ceres
+  SOURCES test_ceres_springs.cpp test_ceres_neo_hookean.cpp
+  LIBS Ceres::ceres)
