@@ -12,12 +12,18 @@ target_compile_definitions(dd_opt_test_main PUBLIC
   DD_OPT_PROJECT_DATA_DIR="${DD_OPT_PROJECT_DATA_DIR}"
   DD_OPT_SHARED_DATA_DIR="${DD_OPT_SHARED_DATA_DIR}")
 
-# dd_opt_add_test(NAME SOURCES a.cpp b.cpp LIBS lib...): one doctest executable, each TEST_CASE a ctest test.
+# dd_opt_add_test(NAME [NO_ASAN] SOURCES a.cpp b.cpp LIBS lib...): one doctest executable, each
+# TEST_CASE a ctest test. NO_ASAN labels the tests `no-asan`: too slow under the sanitizers, they
+# run in the release preset only (CMakePresets.json).
 function(dd_opt_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "NO_ASAN" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE dd_opt_test_main ${T_LIBS})
-  doctest_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+  set(labels "")
+  if(T_NO_ASAN)
+    set(labels no-asan)
+  endif()
+  doctest_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 900 LABELS "${labels}")
 endfunction()
 
 add_subdirectory(core)
@@ -25,6 +31,7 @@ if(DD_OPT_BUILD_APPS)
   add_subdirectory(mesh)
   add_subdirectory(isotropic)
   add_subdirectory(elastodynamics)
+  add_subdirectory(render)
 endif()
 add_subdirectory(consumer)
 if(DD_OPT_WITH_CERES_TESTS)
