@@ -2,3 +2,4 @@
 add_subdirectory(mesh)
 add_subdirectory(isotropic)
 add_subdirectory(elastodynamics)
+add_subdirectory(render)
