@@ -29,6 +29,10 @@ target_link_libraries(dd_opt INTERFACE
 
 include(dd_optInstall)
 
+if(DD_OPT_BUILD_TESTS)
+  enable_testing()
+endif()
+
 if(DD_OPT_BUILD_APPS)
   add_subdirectory(problems)
   add_subdirectory(apps)
@@ -40,6 +44,5 @@ if(DD_OPT_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 if(DD_OPT_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()

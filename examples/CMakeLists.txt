@@ -2,9 +2,6 @@
 add_executable(example_custom_energy custom_energy.cpp)
 target_link_libraries(example_custom_energy PRIVATE dd_opt::dd_opt)
 if(DD_OPT_BUILD_TESTS)
-  # The top-level CMakeLists.txt calls enable_testing() only after add_subdirectory(examples);
-  # without this call the tests below would not be written to this directory's CTestTestfile.
-  enable_testing()
   add_test(NAME example:custom_energy COMMAND example_custom_energy)
   # docs/custom-energy.md shows examples/custom_energy.cpp verbatim; this keeps them identical.
   add_test(NAME docs:custom_energy_example_in_sync

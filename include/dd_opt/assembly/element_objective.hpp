@@ -23,6 +23,9 @@
 /// **Fixed DOFs** are handled by subspace projection: their gradient entries are zero and their
 /// Hessian rows and columns are those of the identity. The pattern does not depend on the fixed
 /// set, so changing it never requires a new symbolic factorization.
+///
+/// **Threads.** Each evaluation is internally parallel; an objective serves one caller at a time
+/// (its evaluation buffers and counters are shared), like an Eigen solver object.
 
 #include "dd_opt/assembly/element_coloring.hpp"
 #include "dd_opt/energy/element_energy.hpp"
@@ -147,7 +150,7 @@ class ElementObjective {
     check_size(x);
     ++counts_.hessians;
     g.setZero(num_dofs());
-    if (H.rows() != pattern_.rows() || H.nonZeros() != pattern_.nonZeros() || !H.isCompressed()) H = pattern_;
+    if (!has_pattern(H)) H = pattern_;
     std::fill(H.valuePtr(), H.valuePtr() + H.nonZeros(), 0.0);
     double total = 0.0;
     for_each_term([&](const auto& energy, const auto& assembly, double w) {
@@ -181,6 +184,39 @@ class ElementObjective {
       }
     });
     return t;
+  }
+
+  /// Whether every element of every weighted term is in its domain at `x` (the energies'
+  /// `is_valid` where they have one, a finite element value otherwise).
+  bool is_feasible(const Vector& x) const {
+    check_size(x);
+    bool feasible = true;
+    for_each_term([&](const auto& energy, const auto&, double w) {
+      using E = std::decay_t<decltype(energy)>;
+      if (w == 0.0 || !feasible) return;
+      feasible = tbb::parallel_reduce(
+          tbb::blocked_range<Index>(0, energy.num_elements(), detail::kReduceGrain), true,
+          [&](const tbb::blocked_range<Index>& r, bool ok) {
+            for (Index e = r.begin(); ok && e < r.end(); ++e) {
+              if constexpr (HasValidity<E>)
+                ok = energy.is_valid(e, gather_element(energy, e, x));
+              else
+                ok = std::isfinite(energy.eval(e, gather_element(energy, e, x), nullptr, nullptr));
+            }
+            return ok;
+          },
+          [](bool a, bool b) { return a && b; });
+    });
+    return feasible;
+  }
+
+  /// Whether `H` has exactly the Hessian pattern (same structure, not only the same size).
+  bool has_pattern(const SparseMatrix& H) const {
+    if (H.rows() != pattern_.rows() || H.cols() != pattern_.cols() || H.nonZeros() != pattern_.nonZeros() ||
+        !H.isCompressed())
+      return false;
+    return std::equal(H.outerIndexPtr(), H.outerIndexPtr() + H.cols() + 1, pattern_.outerIndexPtr()) &&
+           std::equal(H.innerIndexPtr(), H.innerIndexPtr() + H.nonZeros(), pattern_.innerIndexPtr());
   }
 
   /// Applies `f(energy, weight)` to every term, e.g. to visit element blocks.

@@ -16,6 +16,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -128,13 +129,14 @@ template <ElementEnergy E>
 FiniteDifferenceReport check_energy_derivatives(const E& energy, const Vector& x,
                                                 const FiniteDifferenceOptions& options = {}) {
   FiniteDifferenceReport worst;
+  worst.min_projected_eigenvalue = std::numeric_limits<double>::infinity();
   for (Index e = 0; e < energy.num_elements(); ++e) {
     FiniteDifferenceReport r = check_element_derivatives(energy, e, gather_element(energy, e, x), options);
     if (!r.ok()) {
       r.message = "element " + std::to_string(e) + ": " + r.message;
       return r;
     }
-    worst.hessian_checked = r.hessian_checked;
+    worst.hessian_checked = worst.hessian_checked || r.hessian_checked;
     worst.gradient_error = std::max(worst.gradient_error, r.gradient_error);
     worst.hessian_error = std::max(worst.hessian_error, r.hessian_error);
     worst.min_projected_eigenvalue = std::min(worst.min_projected_eigenvalue, r.min_projected_eigenvalue);
@@ -143,7 +145,8 @@ FiniteDifferenceReport check_energy_derivatives(const E& energy, const Vector& x
 }
 
 /// Checks the gradient of a global objective against central differences of its value along
-/// `num_directions` deterministic pseudo-random directions (directional derivatives).
+/// `num_directions` deterministic pseudo-random directions (directional derivatives). For an
+/// objective with fixed DOFs (`fixed_dofs()`), the directions move the free DOFs only.
 template <Objective P>
 FiniteDifferenceReport check_objective_gradient(const P& objective, const Vector& x, int num_directions = 8,
                                                 const FiniteDifferenceOptions& options = {}) {
@@ -159,9 +162,12 @@ FiniteDifferenceReport check_objective_gradient(const P& objective, const Vector
   for (int k = 0; k < num_directions; ++k) {
     Vector d(x.size());
     for (Eigen::Index i = 0; i < d.size(); ++i) d[i] = next();
-    // Only free directions: the gradient is projected.
-    for (Eigen::Index i = 0; i < d.size(); ++i)
-      if (g[i] == 0.0) d[i] = 0.0;
+    // Only free directions: the gradient is projected onto the free DOFs.
+    if constexpr (requires { objective.fixed_dofs(); }) {
+      const auto& fixed = objective.fixed_dofs();
+      for (Eigen::Index i = 0; i < d.size(); ++i)
+        if (fixed[i]) d[i] = 0.0;
+    }
     const double hstep = options.step * xscale / std::max(d.norm(), 1e-300) * std::sqrt(double(d.size()));
     const double fd = (objective.value(x + hstep * d) - objective.value(x - hstep * d)) / (2 * hstep);
     const double an = g.dot(d);

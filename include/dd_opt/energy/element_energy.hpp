@@ -7,7 +7,7 @@
 /// For one element and its local DOFs (the stencil's nodes' DOFs, stacked in stencil order)
 /// the energy gives its value, its gradient and a **positive semi-definite** (projected)
 /// approximation of its Hessian. The library assembles these into global quantities
-/// (`assembly/assembler.hpp`) and builds DOT's subdomain matrices from them.
+/// (`assembly/element_objective.hpp`) and builds DOT's subdomain matrices from them.
 ///
 /// Required members of a type `E` modelling `ElementEnergy`:
 ///
@@ -28,7 +28,7 @@
 /// | member | meaning |
 /// |---|---|
 /// | `double max_feasible_step(Index e, const LocalVector& x, const LocalVector& dx) const` | largest `t > 0` (may be `+inf`) such that `x + s dx` stays in the domain for all `s` in `[0, t)`; line searches clamp to the minimum over elements |
-/// | `bool is_valid(Index e, const LocalVector& x) const` | whether `x` is in the element's domain (default: `eval` is finite) |
+/// | `bool is_valid(Index e, const LocalVector& x) const` | whether `x` is in the element's domain without evaluating it (default: `eval` is finite); used by `ElementObjective::is_feasible` |
 /// | `void exact_hessian(Index e, const LocalVector& x, LocalMatrix& H) const` | the unprojected Hessian, used by the finite-difference checker |
 
 #include "dd_opt/core/types.hpp"

@@ -15,7 +15,9 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
 
+#include <algorithm>
 #include <memory>
+#include <vector>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -72,6 +74,8 @@ class SparseCholesky {
     if (lower.rows() != lower.cols()) return status_ = LinearSolverStatus::kInvalidInput;
     rows_ = lower.rows();
     nonzeros_ = lower.nonZeros();
+    outer_.assign(lower.outerIndexPtr(), lower.outerIndexPtr() + lower.cols() + 1);
+    inner_.assign(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros());
     factorized_ = false;
     if (type_ == LinearSolverType::kCholmodSupernodal) {
       cholmod_ = std::make_unique<Cholmod>();
@@ -92,7 +96,7 @@ class SparseCholesky {
   LinearSolverStatus factorize(const SparseMatrix& lower) {
     factorized_ = false;
     if (!cholmod_ && !ldlt_) return status_ = LinearSolverStatus::kNotAnalyzed;
-    if (lower.rows() != rows_ || lower.nonZeros() != nonzeros_) return status_ = LinearSolverStatus::kInvalidInput;
+    if (!same_pattern(lower)) return status_ = LinearSolverStatus::kInvalidInput;
     if (cholmod_) {
       cholmod_->factorize(lower);
       status_ = cholmod_->info() == Eigen::Success ? LinearSolverStatus::kSuccess
@@ -110,9 +114,9 @@ class SparseCholesky {
     return status_;
   }
 
-  /// analyze (if the pattern's size changed or nothing was analyzed) + factorize.
+  /// analyze (if nothing was analyzed or the pattern changed) + factorize.
   LinearSolverStatus compute(const SparseMatrix& lower) {
-    if ((!cholmod_ && !ldlt_) || lower.rows() != rows_ || lower.nonZeros() != nonzeros_) {
+    if ((!cholmod_ && !ldlt_) || !same_pattern(lower)) {
       if (analyze(lower) != LinearSolverStatus::kSuccess) return status_;
     }
     return factorize(lower);
@@ -134,6 +138,11 @@ class SparseCholesky {
   Index rows() const { return static_cast<Index>(rows_); }
 
  private:
+  bool same_pattern(const SparseMatrix& lower) const {
+    return lower.rows() == rows_ && lower.nonZeros() == nonzeros_ && lower.isCompressed() &&
+           std::equal(outer_.begin(), outer_.end(), lower.outerIndexPtr()) &&
+           std::equal(inner_.begin(), inner_.end(), lower.innerIndexPtr());
+  }
   using Cholmod = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
   using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<Index>>;
   LinearSolverType type_;
@@ -141,6 +150,7 @@ class SparseCholesky {
   std::unique_ptr<Ldlt> ldlt_;
   Eigen::Index rows_ = -1;
   Eigen::Index nonzeros_ = -1;
+  std::vector<Index> outer_, inner_;  // the analyzed pattern
   bool factorized_ = false;
   LinearSolverStatus status_ = LinearSolverStatus::kNotAnalyzed;
 };

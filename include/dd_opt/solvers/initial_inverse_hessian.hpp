@@ -146,4 +146,11 @@ class LaggedHessianInverse {
   int factorizations_ = 0;
 };
 
+/// `LaggedHessianInverse` for `objective`'s type, without spelling it.
+template <SecondOrderObjective P>
+LaggedHessianInverse<P> make_lagged_hessian_inverse(const P&, HessianRefresh refresh = HessianRefresh::kEverySolve,
+                                                    LinearSolverType type = LinearSolverType::kCholmodSupernodal) {
+  return LaggedHessianInverse<P>(refresh, type);
+}
+
 }  // namespace dd_opt
