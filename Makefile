@@ -12,8 +12,13 @@ PRESETS := release debug asan
 
 # The demo the README's quick start runs (written by the CLI's owner; change it here).
 DEMO_CMD ?= ./build/release/apps/dd_opt demo
-# The benchmarks `make bench` runs: every executable in build/release/bench, with BENCH_ARGS.
-BENCH_CMD ?= bash scripts/run-bench.sh build/release/bench $(BENCH_ARGS)
+# `make bench`: the DOT paper's scenes x methods (docs in README.md), from the shared data set.
+DATA_DIR ?= ../shared/data
+BENCH_SCENES ?= $(DATA_DIR)/dot-scenes/bunny5K_LTSS_DOT.txt \
+                $(DATA_DIR)/dot-scenes/tb3_LTSS_TSS/horse7K_LTSS_DOT.txt \
+                $(DATA_DIR)/dot-scenes/tb2_monkey_mat_dt/monkey18K_TSS_DOT.txt
+BENCH_ARGS ?= --frames 40 --repeats 3 --methods dot,pn,lbfgs-pd,lbfgs-h
+BENCH_CMD ?= ./build/release/apps/dd_opt bench $(BENCH_SCENES) --data-dir $(DATA_DIR) --out bench_out $(BENCH_ARGS)
 
 .PHONY: deps build demo test bench clean $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
 
