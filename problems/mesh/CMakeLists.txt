@@ -1,1 +1,20 @@
-# problems/mesh
+# problems/mesh: mesh I/O (gmsh MSH, TetGen, OBJ/OFF readers; MSH, OBJ, VTU/PVD writers).
+add_library(dd_opt_mesh STATIC
+  src/boundary.cpp
+  src/io_util.cpp
+  src/mesh_error.cpp
+  src/msh_read.cpp
+  src/msh_types.cpp
+  src/msh_write.cpp
+  src/obj.cpp
+  src/tetgen.cpp
+  src/validate.cpp
+  src/volume.cpp
+  src/vtu.cpp)
+add_library(dd_opt::mesh ALIAS dd_opt_mesh)
+target_include_directories(dd_opt_mesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(dd_opt_mesh PUBLIC dd_opt::dd_opt)
+target_compile_features(dd_opt_mesh PUBLIC cxx_std_20)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(dd_opt_mesh PRIVATE -Wall -Wextra)
+endif()
