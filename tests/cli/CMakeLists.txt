@@ -1,0 +1,9 @@
+# End-to-end checks of the dd_opt tool: a short demo run with every documented output, a resume,
+# and clear errors for bad input.
+add_test(NAME cli:simulate_outputs_and_errors
+  COMMAND "${CMAKE_COMMAND}"
+    "-DDD_OPT=$<TARGET_FILE:dd_opt_cli>"
+    "-DSCENE=${PROJECT_SOURCE_DIR}/scenes/demo_bunny5K_tss.json"
+    "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/work"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake")
+set_tests_properties(cli:simulate_outputs_and_errors PROPERTIES TIMEOUT 900 LABELS no-asan)
