@@ -48,3 +48,70 @@ TEST_CASE("assembly matches a dense reference and is thread-count independent") 
   CHECK(Hfull.row(0).cwiseAbs().sum() == 1.0);
   CHECK(check_energy_derivatives(s, x).ok());
 }
+
+#include <tbb/global_control.h>
+
+#include "dd_opt/line_search/backtracking.hpp"
+
+TEST_CASE("assembly gives the same bits for 1 and 2 threads, and per-node terms pass the FD check") {
+  test_support::SpringNet net(30, 25);
+  ElementObjective obj(net.num_nodes(), net.pull(0.1, 0.2, -0.5), net.springs);
+  Vector x = net.rest_positions;
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.05 * std::sin(0.7 * double(i));
+  auto evaluate = [&](int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    Vector g;
+    SparseMatrix H;
+    const double f = obj.value_gradient_hessian(x, g, H);
+    return std::make_tuple(f, obj.value(x), g, Vector(Eigen::Map<const Vector>(H.valuePtr(), H.nonZeros())));
+  };
+  const auto [f1, v1, g1, h1] = evaluate(1);
+  const auto [f2, v2, g2, h2] = evaluate(2);
+  CHECK(f1 == f2);
+  CHECK(v1 == v2);
+  CHECK((g1.array() == g2.array()).all());
+  CHECK((h1.array() == h2.array()).all());
+  CHECK(check_energy_derivatives(obj.term<0>(), x).ok());
+}
+
+namespace {
+// ½‖x‖² restricted to x₀ < 1: the step bound is what keeps the line search feasible.
+struct BoundedQuadratic {
+  Index num_dofs() const { return 2; }
+  double value(const Vector& x) const { return x[0] < 1.0 ? 0.5 * (x - Vector::Constant(2, 3.0)).squaredNorm() : INFINITY; }
+  double value_gradient(const Vector& x, Vector& g) const {
+    g = x - Vector::Constant(2, 3.0);
+    return value(x);
+  }
+  double max_feasible_step(const Vector& x, const Vector& dx) const {
+    return dx[0] > 0.0 ? (1.0 - x[0]) / dx[0] : INFINITY;
+  }
+};
+}  // namespace
+
+TEST_CASE("the line search clamps to the feasible step and reports why it fails") {
+  BoundedQuadratic q;
+  Vector x = Vector::Zero(2), g, x_new;
+  const double f0 = q.value_gradient(x, g);
+  LineSearchOptions options;
+  const Vector p = -g;  // towards (3, 3): leaves the domain at α = 1/3
+  LineSearchResult r = backtracking_line_search(q, x, f0, g, p, 1.0, options, x_new);
+  REQUIRE(r.ok());
+  CHECK(r.max_feasible_step == doctest::Approx(1.0 / 3.0));
+  CHECK(r.step == doctest::Approx(0.9 / 3.0));
+  CHECK(x_new[0] < 1.0);
+  CHECK(r.evaluations == 1);
+  r = backtracking_line_search(q, x, f0, g, Vector(-p), 1.0, options, x_new);
+  CHECK(r.status == LineSearchStatus::kNotDescent);
+  CHECK(r.message.find("descent") != std::string::npos);
+  CHECK(x_new == x);
+  options.max_evaluations = 2;
+  options.armijo = 0.99;
+  r = backtracking_line_search(q, x, f0, g, Vector(1e3 * p), 1.0, options, x_new);
+  CHECK(r.evaluations <= 2);
+  LineSearchOptions bad;
+  bad.shrink = 1.5;
+  std::string why;
+  CHECK_FALSE(bad.validate(&why));
+  CHECK(why.find("shrink") != std::string::npos);
+}
