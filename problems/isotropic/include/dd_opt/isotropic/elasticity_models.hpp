@@ -1,0 +1,157 @@
+#pragma once
+/// @file
+/// Hyperelastic models for elastodynamics: Fixed Corotational and Stable Neo-Hookean
+/// (dot-reference §2.2, §2.3), and the Lamé parameters from Young's modulus and Poisson ratio.
+///
+/// Both models are finite for inverted elements (`kNeedsPositiveDeterminant = false`), are
+/// written for the signed singular values, and provide their formulas for d = 2 and 3.
+/// Notation: J = Π σ_i = det F; for a pair (i, j), σ_k is the remaining value in 3D and 1 in 2D.
+
+#include "dd_opt/isotropic/model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace dd_opt::isotropic {
+
+/// Lamé parameters (μ, λ).
+struct LameParameters {
+  double mu = 0.0;
+  double lambda = 0.0;
+};
+
+/// μ = E / (2(1+ν)), λ = Eν / ((1+ν)(1−2ν)).
+/// @throws std::invalid_argument unless E > 0 and −1 < ν < 0.5 (both finite).
+inline LameParameters lame_from_young_poisson(double youngs_modulus, double poisson_ratio) {
+  if (!(youngs_modulus > 0.0) || !std::isfinite(youngs_modulus))
+    throw std::invalid_argument("lame_from_young_poisson: Young's modulus E must be finite and > 0, got " +
+                                std::to_string(youngs_modulus));
+  if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5))
+    throw std::invalid_argument("lame_from_young_poisson: Poisson ratio nu must lie in (-1, 0.5), got " +
+                                std::to_string(poisson_ratio));
+  const double E = youngs_modulus, nu = poisson_ratio;
+  return {E / (2.0 * (1.0 + nu)), E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))};
+}
+
+/// Fixed Corotational (Stomakhin et al. 2012), dot-reference §2.2:
+///
+///     Ψ = μ Σ (σ_i − 1)² + (λ/2)(J − 1)²,    P = 2μ(F − R) + λ(J − 1) cof F.
+///
+/// Rest (F = I) is stress free with Ψ = 0; the rest tangent is linear elasticity's with (μ, λ).
+struct FixedCorotational {
+  static constexpr bool kNeedsPositiveDeterminant = false;
+  double mu = 0.0;
+  double lambda = 0.0;
+
+  template <int d>
+  double psi(const Vec<d>& s) const {
+    const double J = s.prod();
+    return mu * (s.array() - 1.0).square().sum() + 0.5 * lambda * (J - 1.0) * (J - 1.0);
+  }
+  template <int d>
+  Vec<d> dpsi(const Vec<d>& s) const {
+    const double J = s.prod();
+    Vec<d> g;
+    for (int i = 0; i < d; ++i) g[i] = 2.0 * mu * (s[i] - 1.0) + lambda * (J - 1.0) * detail::product_except<d>(s, i);
+    return g;
+  }
+  template <int d>
+  Mat<d> d2psi(const Vec<d>& s) const {
+    const double J = s.prod();
+    Mat<d> H;
+    for (int i = 0; i < d; ++i) {
+      const double pi = detail::product_except<d>(s, i);
+      H(i, i) = 2.0 * mu + lambda * pi * pi;
+    }
+    for (const auto& [i, j] : kPairs<d>) H(i, j) = H(j, i) = lambda * detail::remaining<d>(s, i, j) * (2.0 * J - 1.0);
+    return H;
+  }
+  /// 2μ − λ(J − 1)σ_k.
+  template <int d>
+  double flip_eigenvalue(int i, int j, const Vec<d>& s) const {
+    return 2.0 * mu - lambda * (s.prod() - 1.0) * detail::remaining<d>(s, i, j);
+  }
+  /// 2μ + λ(J − 1)σ_k − 4μ / (σ_i + σ_j), the last denominator guarded (`guarded_sum`).
+  template <int d>
+  double twist_eigenvalue(int i, int j, const Vec<d>& s) const {
+    return 2.0 * mu + lambda * (s.prod() - 1.0) * detail::remaining<d>(s, i, j) - 4.0 * mu / guarded_sum(s[i] + s[j]);
+  }
+};
+
+/// How `StableNeoHookean::from_lame` maps the given Lamé parameters to the model's.
+enum class SnhParametrization {
+  /// Smith et al. 2018's re-parametrisation: the model's linearised Lamé parameters at rest equal
+  /// the given (μ, λ). For this variant (no log term) that is λ_snh = λ + μ.
+  kSmith,
+  /// (μ, λ) used as given, like the original DOT code (linearised first Lamé constant λ − μ).
+  kOriginal,
+};
+
+/// Stable Neo-Hookean (Smith et al. 2018), the variant without the log term that DOT compiles
+/// (dot-reference §2.3), with α = 1 + μ/λ:
+///
+///     Ψ = ½ [ μ (Σ σ_i² − d) + λ (J − α)² ],    P = μ F + λ (J − α) cof F.
+///
+/// Rest is stress free but Ψ(I) = μ²/(2λ) (a constant offset, kept as in DOT). With the members
+/// (μ, λ) taken literally, the linearised Lamé parameters at rest are (μ, λ − μ); use
+/// `from_lame(μ, λ)` to get a model whose rest tangent is linear elasticity's with (μ, λ).
+struct StableNeoHookean {
+  static constexpr bool kNeedsPositiveDeterminant = false;
+  double mu = 0.0;
+  double lambda = 1.0;  ///< the λ in the formula above (λ_snh)
+  double alpha = 1.0;   ///< 1 + μ/λ
+
+  StableNeoHookean() = default;
+  /// @throws std::invalid_argument unless μ ≥ 0 and λ > 0 are finite.
+  StableNeoHookean(double mu_, double lambda_) : mu(mu_), lambda(lambda_), alpha(1.0 + mu_ / lambda_) {
+    if (!(mu_ >= 0.0) || !std::isfinite(mu_) || !(lambda_ > 0.0) || !std::isfinite(lambda_))
+      throw std::invalid_argument("StableNeoHookean: need finite mu >= 0 and lambda > 0, got mu = " +
+                                  std::to_string(mu_) + ", lambda = " + std::to_string(lambda_));
+  }
+  /// The model for Lamé parameters (μ, λ) under the chosen parametrisation (default: Smith's,
+  /// λ_snh = λ + μ, α = 1 + μ/λ_snh).
+  static StableNeoHookean from_lame(double mu, double lambda, SnhParametrization p = SnhParametrization::kSmith) {
+    return p == SnhParametrization::kSmith ? StableNeoHookean(mu, lambda + mu) : StableNeoHookean(mu, lambda);
+  }
+  static StableNeoHookean from_lame(const LameParameters& l, SnhParametrization p = SnhParametrization::kSmith) {
+    return from_lame(l.mu, l.lambda, p);
+  }
+
+  template <int d>
+  double psi(const Vec<d>& s) const {
+    const double J = s.prod();
+    return 0.5 * (mu * (s.squaredNorm() - d) + lambda * (J - alpha) * (J - alpha));
+  }
+  template <int d>
+  Vec<d> dpsi(const Vec<d>& s) const {
+    const double J = s.prod();
+    Vec<d> g;
+    for (int i = 0; i < d; ++i) g[i] = mu * s[i] + lambda * (J - alpha) * detail::product_except<d>(s, i);
+    return g;
+  }
+  template <int d>
+  Mat<d> d2psi(const Vec<d>& s) const {
+    const double J = s.prod();
+    Mat<d> H;
+    for (int i = 0; i < d; ++i) {
+      const double pi = detail::product_except<d>(s, i);
+      H(i, i) = mu + lambda * pi * pi;
+    }
+    for (const auto& [i, j] : kPairs<d>)
+      H(i, j) = H(j, i) = lambda * detail::remaining<d>(s, i, j) * (2.0 * J - alpha);
+    return H;
+  }
+  /// μ − λ(J − α)σ_k.
+  template <int d>
+  double flip_eigenvalue(int i, int j, const Vec<d>& s) const {
+    return mu - lambda * (s.prod() - alpha) * detail::remaining<d>(s, i, j);
+  }
+  /// μ + λ(J − α)σ_k (exact: no singularity, no guard needed).
+  template <int d>
+  double twist_eigenvalue(int i, int j, const Vec<d>& s) const {
+    return mu + lambda * (s.prod() - alpha) * detail::remaining<d>(s, i, j);
+  }
+};
+
+}  // namespace dd_opt::isotropic
