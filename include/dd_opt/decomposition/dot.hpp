@@ -150,6 +150,21 @@ class DecomposedInverse {
     stats_.back_solve_s += sw.seconds();
   }
 
+  /// One subdomain's back-solve with its lagged factor: `p_local = Hₛ⁻¹ Pₛ q` (`q` global,
+  /// `p_local` on subdomain s's DOFs in `decomposition().subdomains[s].dofs` order; no merge
+  /// weights). Used by GSDD (solvers/gsdd.hpp). Not safe to call concurrently for the same s.
+  LinearSolverStatus solve_subdomain(Index s, const Vector& q, Vector& p_local) {
+    if (!valid_) return LinearSolverStatus::kNotAnalyzed;
+    detail::Stopwatch sw;
+    const auto& dofs = decomposition_.subdomains[s].dofs;
+    Vector& b = rhs_[s];
+    b.resize(static_cast<Eigen::Index>(dofs.size()));
+    for (size_t k = 0; k < dofs.size(); ++k) b[k] = q[dofs[k]];
+    const LinearSolverStatus st = solvers_[s].solve(b, p_local);
+    stats_.back_solve_s += sw.seconds();
+    return st;
+  }
+
   void update(const Vector&, const Vector&) {}
   std::string name() const { return "decomposed-hessian"; }
   const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }

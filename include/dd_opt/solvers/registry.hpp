@@ -14,10 +14,17 @@
 /// | `lbfgs` | L-BFGS, scaled identity H₀ |
 /// | `lbfgs-h` | L-BFGS, lagged Hessian H₀ (factorized once per solve) |
 /// | `lbfgs-pd` | L-BFGS, constant matrix H₀ supplied by the problem (e.g. M + h²L) |
+/// | `lbfgs-hi` | L-BFGS, incomplete Cholesky of the lagged Hessian as H₀ (refactorized once per solve) |
 /// | `lbfgs-jh` | L-BFGS, block-Jacobi lagged Hessian on a node partition |
 /// | `dot` | DOT: L-BFGS, overlapping domain-decomposed lagged Hessian |
+/// | `gsdd` | GSDD: Gauss–Seidel sweeps of subdomain-preconditioned gradient descent (DOT's decomposition and Hᵢ) |
+///
+/// Problems may register their own methods on a registry (e.g. elastodynamics adds `admm-pd`,
+/// ADMM-PD of Overby et al. 2017, in problems/elastodynamics/src/simulation.cpp).
 
 #include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/solvers/gsdd.hpp"
+#include "dd_opt/solvers/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 
@@ -153,6 +160,26 @@ class LbfgsMethod final : public Method<P> {
 };
 
 template <SecondOrderObjective P>
+class GsddMethod final : public Method<P> {
+ public:
+  GsddMethod(const P& objective, DecomposedInverse<P> op, GsddOptions options)
+      : objective_(objective), op_(std::move(op)), options_(std::move(options)) {}
+  std::string name() const override { return "gsdd"; }
+  SolverSummary solve(Vector& x) override { return solve_gsdd(objective_, x, op_, options_, "gsdd"); }
+  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
+  void refresh_at(const Vector& x) override {
+    PhaseTimes t;
+    op_.refresh(objective_, x, t);
+  }
+  const Decomposition* decomposition() const override { return &op_.decomposition(); }
+
+ private:
+  const P& objective_;
+  DecomposedInverse<P> op_;
+  GsddOptions options_;
+};
+
+template <SecondOrderObjective P>
 const ElementIncidence& require_incidence(const MethodContext<P>& c, const char* method) {
   if (!c.incidence) throw std::invalid_argument(std::string("method \"") + method + "\" needs the element connectivity to decompose");
   return *c.incidence;
@@ -189,6 +216,13 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
               "lbfgs-pd", *c.objective,
               FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver), c.options);
         });
+  r.add("lbfgs-hi",
+        "L-BFGS whose initial inverse Hessian is an incomplete Cholesky factor of the lagged Hessian, "
+        "refactorized once per solve",
+        [](const MethodContext<P>& c) {
+          return std::make_unique<detail::LbfgsMethod<P, IncompleteCholeskyInverse<P>>>(
+              "lbfgs-hi", *c.objective, IncompleteCholeskyInverse<P>(c.refresh), c.options);
+        });
   r.add("lbfgs-jh", "L-BFGS with a block-Jacobi lagged Hessian on a METIS node partition",
         [](const MethodContext<P>& c) {
           const ElementIncidence& inc = detail::require_incidence(c, "lbfgs-jh");
@@ -215,6 +249,21 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), o);
+        });
+  r.add("gsdd",
+        "GSDD: Gauss-Seidel sweeps of block-preconditioned gradient descent over DOT's decomposition and "
+        "lagged subdomain matrices",
+        [](const MethodContext<P>& c) {
+          const ElementIncidence& inc = detail::require_incidence(c, "gsdd");
+          const Index dofs = detail::dofs_per_node(c, inc);
+          const Index parts = std::min<Index>(c.parts.resolve(inc.num_nodes), std::max<Index>(1, inc.num_elements()));
+          Decomposition d = Decomposition::overlapping(inc, MetisPartitioner().partition_elements(inc, parts), parts,
+                                                       static_cast<int>(dofs));
+          GsddOptions o;
+          static_cast<SolverOptions&>(o) = c.options;
+          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver};
+          return std::make_unique<detail::GsddMethod<P>>(
+              *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));
         });
   return r;
 }

@@ -1,6 +1,7 @@
 #include "dd_opt/elastodynamics/simulation.hpp"
 
 #include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/elastodynamics/admm_pd.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
 #include "dd_opt/isotropic/elasticity_models.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
@@ -268,7 +269,8 @@ class SimulationImpl final : public Simulation {
   void warm_start(const Eigen::VectorXd& x_n, const Eigen::VectorXd& x_tilde) {
     const auto& fixed = objective_.fixed_dofs();
     Eigen::VectorXd delta = Eigen::VectorXd::Zero(x_.size());
-    switch (scene_.warm_start) {
+    // ADMM-PD always starts from x̃ (warm start 2), as in the original (reference §4).
+    switch (scene_.solver.method == "admm-pd" ? 2 : scene_.warm_start) {
       case 0: break;
       case 1: delta = h_ * v_; break;
       case 2: delta = x_tilde - x_n; break;
@@ -290,15 +292,12 @@ class SimulationImpl final : public Simulation {
       if (!fixed[i]) x_[i] = x_n[i] + delta[i];
   }
 
-  /// The per-coordinate constant matrix M + h² Σₑ Vₑ (2μ + λ) GₑGₑᵀ of L-BFGS-PD, identity on
-  /// fixed nodes.
-  SparseMatrix pd_matrix() const {
+  /// The per-coordinate constant matrix M + h² Σₑ Vₑ k GₑGₑᵀ, identity on fixed nodes: L-BFGS-PD's
+  /// with k = 2μ + λ, ADMM-PD's x-update matrix with k = K = λ + 2μ/3.
+  SparseMatrix pd_matrix(double stiffness) const {
     const Index n = num_nodes();
     const auto& fixed = objective_.fixed_dofs();
     auto node_fixed = [&](Index v) { return fixed[static_cast<size_t>(v) * d] != 0; };
-    const isotropic::LameParameters lame =
-        isotropic::lame_from_young_poisson(scene_.material.young, scene_.material.poisson);
-    const double stiffness = 2.0 * lame.mu + lame.lambda;
     const Elastic& elastic = objective_.template term<1>();
     std::vector<Eigen::Triplet<double, Index>> triplets;
     for (Index v = 0; v < n; ++v) triplets.emplace_back(v, v, node_fixed(v) ? 1.0 : masses_[v]);
@@ -327,10 +326,17 @@ class SimulationImpl final : public Simulation {
     context.options.keep_records = true;
     context.incidence = incidence_of(objective_.template term<1>(), num_nodes());
     context.parts = PartCount{scene_.solver.subdomain_count(num_nodes()), 0};
+    const isotropic::LameParameters lame =
+        isotropic::lame_from_young_poisson(scene_.material.young, scene_.material.poisson);
     if (scene_.solver.method == "lbfgs-pd") {
-      context.constant_matrix = pd_matrix();
+      context.constant_matrix = pd_matrix(2.0 * lame.mu + lame.lambda);
       context.constant_matrix_components = d;
     }
+    registry.add("admm-pd", "ADMM-PD (Overby et al. 2017): local SVD-space z-updates, prefactorized global x-update",
+                 [this, lame](const MethodContext<Objective>& c) {
+                   const double K = admm_pd_stiffness(lame);
+                   return make_admm_pd_method<Model, d>(*c.objective, pd_matrix(K), K, c.options, c.linear_solver);
+                 });
     if (!registry.contains(scene_.solver.method))
       throw SceneError("method \"" + scene_.solver.method + "\" is not available for elastodynamics (available: " +
                        join(registry.names()) + ")");

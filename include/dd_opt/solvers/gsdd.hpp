@@ -1,0 +1,228 @@
+#pragma once
+/// @file
+/// GSDD (reference §4): multiplicative (Gauss–Seidel) block-preconditioned gradient descent
+/// over DOT's overlapping decomposition, with DOT's lagged subdomain matrices Hᵢ = Pᵢ H Pᵢᵀ.
+///
+/// One iteration is one **sweep** over the subdomains in order i = 0, 1, …:
+///
+///     gᵢ = Pᵢ ∇E(x)                       (the gradient at the current x)
+///     p  = −Pᵢᵀ Hᵢ⁻¹ gᵢ                    (on Sᵢ, 0 elsewhere)
+///     x ← x + α p,   α from the shared backtracking line search started at α₀ = 1
+///
+/// The subdomain matrices, their factorizations and the refresh policy are those of
+/// `DecomposedInverse` (decomposition/dot.hpp), which GSDD uses through its per-subdomain
+/// back-solve `solve_subdomain`; nothing of DOT's machinery is duplicated. By default the lagged
+/// Hessian is refreshed at the start point of every solve; with `HessianRefresh::kManual` only
+/// on `refresh()` (the original: at the end of each time step).
+///
+/// Differences from the original, on purpose:
+/// * The gradient is the **full** gradient, evaluated once after every accepted subdomain step
+///   (the gradient at the end of a subdomain step is the one the next subdomain restricts); the
+///   original extracts a local gradient per subdomain from the subdomain's elements and those
+///   touching its interface, which gives the same gᵢ. The line search evaluates the full
+///   energy, as in the original.
+/// * Bug 16 of the reference is fixed: a subdomain whose line search fails (or whose restricted
+///   gradient is zero, so it has no descent direction) is **skipped**, and the sweep continues
+///   with the next subdomain. The solve stops with `kLineSearchFailed` only if a whole sweep
+///   accepts no step at all.
+///
+/// Stopping, records and summary are those of every other solver (descent_loop.hpp): the same
+/// gradient test after each sweep (after `min_iterations` sweeps), the iteration cap counted in
+/// sweeps, `kStalled` after 3 sweeps that change neither E nor ‖∇E‖, the same callback. Per
+/// sweep the record holds the energy and gradient norm after the sweep, the line-search
+/// evaluations of all its subdomains summed, `step` = the smallest accepted α of the sweep (0 if
+/// none), `step_norm` = ‖x_after − x_before‖, and `directional_derivative` = Σᵢ gᵢᵀpᵢ (each at
+/// its own point).
+
+#include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/solvers/descent_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace dd_opt {
+
+/// Options of GSDD: the shared stopping test, line search (first trial step always 1) and
+/// callback.
+struct GsddOptions : SolverOptions {};
+
+/// Minimizes `objective` from `x` (overwritten with the result) by GSDD over `op`'s
+/// decomposition and lagged subdomain factors. `op` keeps its state between solves.
+template <SecondOrderObjective P, class Backend>
+SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Backend>& op,
+                         const GsddOptions& options = {}, std::string name = "GSDD") {
+  SolverSummary summary;
+  summary.solver = std::move(name);
+  std::string error;
+  if (!options.validate(&error)) {
+    summary.termination = TerminationType::kInvalidOptions;
+    summary.message = error;
+    return summary;
+  }
+  if (x.size() != objective.num_dofs()) {
+    summary.termination = TerminationType::kInvalidOptions;
+    summary.message = "x has " + std::to_string(x.size()) + " entries, the objective " +
+                      std::to_string(objective.num_dofs());
+    return summary;
+  }
+  detail::Stopwatch total;
+  const int factorizations_before = op.factorizations();
+  Vector g, g_new, x_new, x_before, p_local;
+  double f;
+  {
+    detail::Stopwatch sw;
+    f = objective.value_gradient(x, g);
+    summary.time.gradient += sw.seconds();
+  }
+  summary.initial_energy = summary.final_energy = f;
+  summary.initial_gradient_norm = summary.final_gradient_norm = g.norm();
+  summary.gradient_target = options.stopping.target(summary.initial_gradient_norm);
+  IterationRecord start;
+  start.energy = f;
+  start.gradient_norm = summary.initial_gradient_norm;
+  summary.records.push_back(start);
+  auto finish = [&]() {
+    summary.factorizations = op.factorizations() - factorizations_before;
+    summary.time.total = total.seconds();
+    return summary;
+  };
+  if (!std::isfinite(f) || !g.allFinite()) {
+    summary.termination = TerminationType::kNonFiniteValue;
+    summary.message = "the energy or gradient at the starting point is not finite";
+    return finish();
+  }
+  {
+    const LinearSolverStatus s = op.prepare(objective, x, summary.time);
+    if (s != LinearSolverStatus::kSuccess) {
+      summary.termination = TerminationType::kLinearSolverFailed;
+      summary.message = "subdomain matrices (" + op.name() + "): " + std::string(to_string(s));
+      return finish();
+    }
+  }
+
+  const StoppingCriteria& stop = options.stopping;
+  const Decomposition& dec = op.decomposition();
+  const Index num_subdomains = dec.num_subdomains();
+  summary.termination = TerminationType::kMaxIterations;
+  summary.message = "reached max_iterations = " + std::to_string(stop.max_iterations);
+  auto converged = [&](int iterations, double gnorm) {
+    return iterations >= stop.min_iterations && gnorm <= summary.gradient_target;
+  };
+  if (converged(0, summary.initial_gradient_norm)) {
+    summary.termination = TerminationType::kConverged;
+    summary.message = "the starting point meets the gradient target";
+  }
+  Vector p = Vector::Zero(x.size());  // kept zero outside the current subdomain
+  int stalled = 0;
+  constexpr int kMaxStalled = 3;
+  for (int it = 1; it <= stop.max_iterations && summary.termination == TerminationType::kMaxIterations; ++it) {
+    detail::Stopwatch iteration_time;
+    IterationRecord rec;
+    rec.iteration = it;
+    PhaseTimes& t = rec.time;
+    x_before = x;
+    const double f_before = f;
+    const double g_before_sq = g.squaredNorm();
+    int accepted = 0, failed = 0, no_direction = 0;
+    double min_step = std::numeric_limits<double>::infinity();
+    bool abort = false;
+    for (Index s = 0; s < num_subdomains && !abort; ++s) {
+      const auto& dofs = dec.subdomains[s].dofs;
+      if (dofs.empty()) continue;
+      {
+        detail::Stopwatch sw;
+        const LinearSolverStatus st = op.solve_subdomain(s, g, p_local);
+        t.direction += sw.seconds();
+        if (st != LinearSolverStatus::kSuccess) {
+          summary.termination = TerminationType::kLinearSolverFailed;
+          summary.message = "back-solve of subdomain " + std::to_string(s) + " failed: " + std::string(to_string(st));
+          abort = true;
+          break;
+        }
+      }
+      double gp = 0.0;
+      for (size_t k = 0; k < dofs.size(); ++k) {
+        p[dofs[k]] = -p_local[k];
+        gp -= g[dofs[k]] * p_local[k];
+      }
+      LineSearchResult ls;
+      if (gp < 0.0) {
+        detail::Stopwatch sw;
+        ls = backtracking_line_search(objective, x, f, g, p, 1.0, options.line_search, x_new);
+        t.line_search += sw.seconds();
+        rec.line_search_evaluations += ls.evaluations;
+      } else {
+        ls.status = LineSearchStatus::kNotDescent;  // gᵢ = 0: nothing to do on this subdomain
+      }
+      for (Index dof : dofs) p[dof] = 0.0;
+      if (!ls.ok()) {
+        (ls.status == LineSearchStatus::kNotDescent ? no_direction : failed) += 1;
+        continue;  // skip this subdomain, go on with the sweep (bug 16 fixed)
+      }
+      double f_new;
+      {
+        detail::Stopwatch sw;
+        f_new = objective.value_gradient(x_new, g_new);
+        t.gradient += sw.seconds();
+      }
+      if (!std::isfinite(f_new) || !g_new.allFinite()) {
+        summary.termination = TerminationType::kNonFiniteValue;
+        summary.message = "the gradient at an accepted point is not finite (subdomain " + std::to_string(s) + ")";
+        abort = true;
+        break;
+      }
+      rec.directional_derivative += gp;
+      min_step = std::min(min_step, ls.step);
+      ++accepted;
+      x.swap(x_new);
+      g.swap(g_new);
+      f = f_new;
+    }
+    summary.line_search_evaluations += rec.line_search_evaluations;
+    rec.energy = f;
+    rec.gradient_norm = g.norm();
+    rec.step = accepted > 0 ? min_step : 0.0;
+    rec.step_norm = (x - x_before).norm();
+    t.total = iteration_time.seconds();
+    summary.time += t;
+    summary.final_energy = f;
+    summary.final_gradient_norm = rec.gradient_norm;
+    if (abort) {
+      // The point reached so far is kept (every accepted step decreased E or ‖∇E‖).
+      summary.iterations = it - 1;
+      break;
+    }
+    summary.iterations = it;
+    if (options.keep_records) summary.records.push_back(rec);
+    const bool progress = f < f_before || g.squaredNorm() < g_before_sq;
+    stalled = progress ? 0 : stalled + 1;
+    if (converged(it, rec.gradient_norm)) {
+      summary.termination = TerminationType::kConverged;
+      summary.message = "gradient norm below target";
+    } else if (accepted == 0) {
+      summary.termination = TerminationType::kLineSearchFailed;
+      summary.message = "sweep " + std::to_string(it) + " accepted no subdomain step (" + std::to_string(failed) +
+                        " line searches failed, " + std::to_string(no_direction) +
+                        " subdomains without a descent direction)";
+    } else if (stalled >= kMaxStalled) {
+      summary.termination = TerminationType::kStalled;
+      summary.message = "no progress in " + std::to_string(kMaxStalled) +
+                        " sweeps: the gradient target is below the rounding floor of this problem";
+    }
+    if (options.callback) {
+      const CallbackResult r = options.callback(rec, x);
+      if (r == CallbackResult::kAbort) {
+        summary.termination = TerminationType::kUserAbort;
+        summary.message = "stopped by the callback";
+      } else if (r == CallbackResult::kStopSuccess) {
+        summary.termination = TerminationType::kUserSuccess;
+        summary.message = "the callback declared success";
+      }
+    }
+  }
+  return finish();
+}
+
+}  // namespace dd_opt

@@ -1,0 +1,289 @@
+// Baselines of the reference's §4 built on the library's machinery: L-BFGS-HI (incomplete
+// Cholesky initial inverse) and GSDD (Gauss–Seidel subdomain-preconditioned gradient descent).
+#include <doctest/doctest.h>
+
+#include "dd_opt/solvers/gsdd.hpp"
+#include "dd_opt/solvers/incomplete_cholesky_inverse.hpp"
+#include "dd_opt/solvers/projected_newton.hpp"
+#include "dd_opt/solvers/registry.hpp"
+#include "spring_net.hpp"
+
+#include <algorithm>
+#include <limits>
+
+using namespace dd_opt;
+using test_support::SpringNet;
+
+namespace {
+
+auto make_problem(const SpringNet& net) {
+  ElementObjective obj(net.num_nodes(), net.pull(0.05, 0.3, -2.0), net.springs);
+  obj.set_fixed_dofs(net.top_row_fixed());
+  return obj;
+}
+
+template <class P>
+Vector pn_minimum(const P& obj, const Vector& x0) {
+  Vector x = x0;
+  ProjectedNewtonOptions pn;
+  pn.stopping.gradient_tolerance = 1e-11;
+  const SolverSummary s = solve_projected_newton(obj, x, pn);
+  REQUIRE(s.converged());
+  return x;
+}
+
+/// Wraps an objective so that any trial moving one of `blocked` DOFs away from `anchor` has
+/// infinite energy: the line search of a direction touching them always fails.
+template <class P>
+struct BlockedObjective {
+  const P* inner;
+  Vector anchor;
+  std::vector<Index> blocked;
+  Index num_dofs() const { return inner->num_dofs(); }
+  bool moved(const Vector& x) const {
+    return std::any_of(blocked.begin(), blocked.end(), [&](Index i) { return x[i] != anchor[i]; });
+  }
+  double value(const Vector& x) const {
+    return moved(x) ? std::numeric_limits<double>::infinity() : inner->value(x);
+  }
+  double value_gradient(const Vector& x, Vector& g) const { return inner->value_gradient(x, g); }
+  double value_gradient_hessian(const Vector& x, Vector& g, SparseMatrix& H) const {
+    return inner->value_gradient_hessian(x, g, H);
+  }
+  const SparseMatrix& hessian_pattern() const { return inner->hessian_pattern(); }
+};
+
+}  // namespace
+
+TEST_CASE("L-BFGS-HI converges to the PN minimum with one incomplete factorization per solve") {
+  // 10 x 8 is the net on which Eigen's IncompleteCholesky, given the assembled pattern with its
+  // explicit zero couplings to fixed DOFs, coupled a fixed DOF (incomplete_cholesky_inverse.hpp).
+  for (const auto& [nx, ny] : {std::pair{10, 8}, std::pair{14, 10}}) {
+    CAPTURE(nx);
+    SpringNet net(nx, ny);
+    auto obj = make_problem(net);
+    const Vector x_pn = pn_minimum(obj, net.rest_positions);
+
+    LbfgsOptions options;
+    options.stopping.gradient_tolerance = 1e-9;
+    IncompleteCholeskyInverse<decltype(obj)> ic;
+    Vector x = net.rest_positions;
+    const SolverSummary s = solve_lbfgs(obj, x, ic, options, "lbfgs-hi");
+    INFO(s.brief_report());
+    CHECK(s.converged());
+    CHECK(s.factorizations == 1);
+    CHECK(ic.factorization().info() == Eigen::Success);
+    CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+    for (Index i = 0; i < obj.num_dofs(); ++i)
+      if (obj.fixed_dofs()[i]) CHECK(x[i] == net.rest_positions[i]);
+    // A second solve refactorizes at its own start point (kEverySolve).
+    Vector x2 = net.rest_positions;
+    CHECK(solve_lbfgs(obj, x2, ic, options, "lbfgs-hi").factorizations == 1);
+    CHECK((x2 - x).norm() == 0.0);
+    // H₀⁻¹ is symmetric positive definite and keeps fixed DOFs fixed.
+    Vector q = Vector::Random(obj.num_dofs()), q2 = Vector::Random(obj.num_dofs()), r, r2;
+    for (Index i = 0; i < obj.num_dofs(); ++i)
+      if (obj.fixed_dofs()[i]) q[i] = q2[i] = 0.0;
+    PhaseTimes t;
+    ic.apply(q, r, t);
+    ic.apply(q2, r2, t);
+    for (Index i = 0; i < obj.num_dofs(); ++i)
+      if (obj.fixed_dofs()[i]) CHECK(r[i] == 0.0);
+    CHECK(q.dot(r) > 0.0);
+    CHECK(std::abs(q2.dot(r) - q.dot(r2)) <= 1e-12 * (std::abs(q2.dot(r)) + 1.0));
+
+    // Iterations against L-BFGS-H (full Cholesky) on the same problem, for the record.
+    LaggedHessianInverse<decltype(obj)> lagged;
+    Vector xh = net.rest_positions;
+    const SolverSummary sh = solve_lbfgs(obj, xh, lagged, options, "lbfgs-h");
+    CHECK(sh.converged());
+    MESSAGE("spring net " << nx << "x" << ny << ", |g| <= 1e-9: lbfgs-hi " << s.iterations << " iterations, lbfgs-h "
+                          << sh.iterations);
+  }
+}
+
+TEST_CASE("GSDD converges to the PN minimum, sweep by sweep, deterministically") {
+  SpringNet net(14, 10);
+  auto obj = make_problem(net);
+  const Vector x_pn = pn_minimum(obj, net.rest_positions);
+  GsddOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+  for (Index parts : {2, 4}) {
+    CAPTURE(parts);
+    Vector x1 = net.rest_positions, x2 = net.rest_positions;
+    auto op1 = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{parts});
+    auto op2 = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{parts});
+    REQUIRE(op1.decomposition().num_interface_nodes() > 0);
+    const SolverSummary s1 = solve_gsdd(obj, x1, op1, options);
+    const SolverSummary s2 = solve_gsdd(obj, x2, op2, options);
+    INFO(s1.brief_report());
+    CHECK(s1.converged());
+    CHECK(s1.factorizations == 1);
+    CHECK(s1.iterations == s2.iterations);
+    CHECK((x1 - x2).norm() == 0.0);
+    CHECK((x1 - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+    // One record per sweep; the energy never increases (beyond the line search's rounding-noise
+    // band, where a smaller gradient is accepted); evaluations are summed per sweep.
+    REQUIRE(static_cast<int>(s1.records.size()) == s1.iterations + 1);
+    long long evaluations = 0;
+    for (int k = 1; k <= s1.iterations; ++k) {
+      CHECK(s1.records[k].iteration == k);
+      CHECK(s1.records[k].energy <= s1.records[k - 1].energy + 1e-12 * std::abs(s1.records[k - 1].energy));
+      CHECK(s1.records[k].line_search_evaluations >= 1);
+      evaluations += s1.records[k].line_search_evaluations;
+    }
+    CHECK(evaluations == s1.line_search_evaluations);
+    CHECK(s1.records.back().gradient_norm == s1.final_gradient_norm);
+    MESSAGE("spring net 14x10, |g| <= 1e-9: gsdd with " << parts << " subdomains " << s1.iterations << " sweeps, "
+                                                        << s1.line_search_evaluations << " line-search evaluations");
+  }
+}
+
+TEST_CASE("GSDD with one subdomain is preconditioned gradient descent with the lagged Hessian") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  GsddOptions options;
+  options.stopping.gradient_tolerance = 1e-8;
+  options.stopping.max_iterations = 500;
+  DecomposedInverseOptions dopt;
+  dopt.linear_solver = LinearSolverType::kEigenSimplicialLDLT;
+
+  Vector x_g = net.rest_positions;
+  auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{1}, dopt);
+  REQUIRE(op.decomposition().num_subdomains() == 1);
+  const SolverSummary s_g = solve_gsdd(obj, x_g, op, options);
+  REQUIRE(s_g.converged());
+
+  // Reference: x ← x − α H⁻¹ ∇E(x), H the projected Hessian at the start, α by the shared line
+  // search from 1.
+  Vector x = net.rest_positions, g, x_new, p;
+  SparseMatrix H;
+  double f = obj.value_gradient_hessian(x, g, H);
+  f = obj.value_gradient(x, g);
+  SparseCholesky chol(LinearSolverType::kEigenSimplicialLDLT);
+  REQUIRE(chol.compute(H) == LinearSolverStatus::kSuccess);
+  int iterations = 0;
+  std::vector<double> energies{f}, steps{0.0};
+  while (g.norm() > options.stopping.gradient_tolerance && iterations < 500) {
+    REQUIRE(chol.solve(g, p) == LinearSolverStatus::kSuccess);
+    p = -p;
+    const LineSearchResult ls = backtracking_line_search(obj, x, f, g, p, 1.0, options.line_search, x_new);
+    REQUIRE(ls.ok());
+    x.swap(x_new);
+    f = obj.value_gradient(x, g);
+    energies.push_back(f);
+    steps.push_back(ls.step);
+    ++iterations;
+  }
+  REQUIRE(s_g.iterations == iterations);
+  for (int k = 0; k <= iterations; ++k) {
+    CHECK(s_g.records[k].energy == energies[k]);
+    CHECK(s_g.records[k].step == steps[k]);
+  }
+  CHECK((x_g - x).norm() == 0.0);
+  MESSAGE("spring net 10x8, |g| <= 1e-8: gsdd with 1 subdomain = PGD, " << iterations << " iterations");
+}
+
+TEST_CASE("GSDD skips a subdomain whose line search fails and goes on with the sweep (reference bug 16)") {
+  SpringNet net(12, 9);
+  auto inner = make_problem(net);
+  const ElementIncidence inc = incidence_of(net.springs, net.num_nodes());
+  Decomposition d = Decomposition::overlapping(inc, MetisPartitioner().partition_elements(inc, 3), 3, 2);
+  // Block a free DOF that only subdomain 0 holds: every line search of subdomain 0 fails.
+  Index blocked = -1;
+  for (Index v : d.subdomains[0].nodes)
+    if (d.multiplicity[v] == 1 && !inner.fixed_dofs()[2 * v]) {
+      blocked = 2 * v;
+      break;
+    }
+  REQUIRE(blocked >= 0);
+  using B = BlockedObjective<decltype(inner)>;
+  B obj{&inner, net.rest_positions, {blocked}};
+  DecomposedInverse<B> op(obj, d);
+  GsddOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+  options.stopping.max_iterations = 3;
+  options.line_search.max_evaluations = 20;
+  Vector x = net.rest_positions;
+  const SolverSummary s = solve_gsdd(obj, x, op, options);
+  INFO(s.full_report());
+  CHECK(s.termination == TerminationType::kMaxIterations);
+  CHECK(s.iterations == 3);
+  CHECK(x[blocked] == net.rest_positions[blocked]);
+  // The other subdomains moved.
+  double moved = 0.0;
+  for (Index sd = 1; sd < d.num_subdomains(); ++sd)
+    for (Index dof : d.subdomains[sd].dofs) moved = std::max(moved, std::abs(x[dof] - net.rest_positions[dof]));
+  CHECK(moved > 1e-3);
+  CHECK(s.final_energy < s.initial_energy);
+  // 20 failed trials of subdomain 0 in every sweep are counted.
+  for (int k = 1; k <= 3; ++k) CHECK(s.records[k].line_search_evaluations >= 20 + 2);
+
+  // When every subdomain fails, the first sweep makes no progress and the solve stops there.
+  std::vector<Index> all(obj.num_dofs());
+  for (Index i = 0; i < obj.num_dofs(); ++i) all[i] = i;
+  B frozen{&inner, net.rest_positions, all};
+  DecomposedInverse<B> op2(frozen, d);
+  Vector x2 = net.rest_positions;
+  const SolverSummary s2 = solve_gsdd(frozen, x2, op2, options);
+  CHECK(s2.termination == TerminationType::kLineSearchFailed);
+  CHECK(s2.iterations == 1);
+  CHECK((x2 - net.rest_positions).norm() == 0.0);
+}
+
+TEST_CASE("the registry offers lbfgs-hi and gsdd, which reach the PN minimum") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  using P = decltype(obj);
+  const Vector x_pn = pn_minimum(obj, net.rest_positions);
+  auto registry = MethodRegistry<P>::with_defaults();
+  const auto names = registry.names();
+  for (const char* name : {"pn", "lbfgs", "lbfgs-h", "lbfgs-hi", "lbfgs-pd", "lbfgs-jh", "dot", "gsdd"}) {
+    CAPTURE(name);
+    CHECK(std::find(names.begin(), names.end(), name) != names.end());
+  }
+  MethodContext<P> context;
+  context.objective = &obj;
+  context.options.stopping.gradient_tolerance = 1e-9;
+  context.incidence = incidence_of(net.springs, net.num_nodes());
+  context.parts = PartCount{3};
+  for (const char* name : {"lbfgs-hi", "gsdd"}) {
+    CAPTURE(name);
+    auto method = registry.create(name, context);
+    CHECK(method->name() == name);
+    Vector x = net.rest_positions;
+    const SolverSummary s = method->solve(x);
+    INFO(s.brief_report());
+    CHECK(s.converged());
+    CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+    if (std::string(name) == "gsdd") {
+      REQUIRE(method->decomposition() != nullptr);
+      CHECK(method->decomposition()->num_subdomains() == 3);
+    }
+    // Manual refresh: the lagged matrices come from refresh_at and are kept across solves.
+    MethodContext<P> manual = context;
+    manual.refresh = HessianRefresh::kManual;
+    auto m2 = registry.create(name, manual);
+    m2->refresh_at(net.rest_positions);
+    Vector y = net.rest_positions;
+    const SolverSummary s2 = m2->solve(y);
+    CHECK(s2.converged());
+    CHECK(s2.factorizations == 0);
+    CHECK((y - x).norm() == 0.0);
+  }
+  // Every method on this net, for the record (L-BFGS-PD with the start Hessian as its constant matrix).
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(net.rest_positions, g, H);
+  context.constant_matrix = H;
+  std::string line;
+  for (const std::string& name : names) {
+    Vector x = net.rest_positions;
+    const SolverSummary s = registry.create(name, context)->solve(x);
+    CHECK(s.converged());
+    line += " " + name + " " + std::to_string(s.iterations) + " (" + std::to_string(s.line_search_evaluations) + ")";
+  }
+  MESSAGE("spring net 10x8, |g| <= 1e-9, 3 subdomains: iterations (line-search evaluations):" << line);
+  context.incidence.reset();
+  CHECK_THROWS_WITH_AS(registry.create("gsdd", context), doctest::Contains("connectivity"), std::invalid_argument);
+}
