@@ -128,7 +128,7 @@ struct OutputSettings {
   std::string dir = "output";  ///< relative paths are relative to the working directory
   int every = 1;               ///< write every k-th step (≥ 1); step 0 and the final state always
   bool obj = true;             ///< surface OBJ per written step
-  bool vtu = false;            ///< VTU per written step
+  bool vtu = true;             ///< VTU per written step (and the .pvd series)
   bool png = false;            ///< rendered PNG per written step (when a renderer is available)
   bool operator==(const OutputSettings&) const = default;
 };
