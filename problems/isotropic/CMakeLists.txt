@@ -10,5 +10,7 @@ target_link_libraries(dd_opt_isotropic INTERFACE dd_opt::dd_opt)
 target_compile_features(dd_opt_isotropic INTERFACE cxx_std_20)
 
 # Micro-benchmark (built, never run by the tests): ns/element of FCR 3D near rotations.
-add_executable(bench_isotropic bench_isotropic.cpp)
-target_link_libraries(bench_isotropic PRIVATE dd_opt_isotropic)
+if(DD_OPT_BUILD_BENCH)
+  add_executable(bench_isotropic bench_isotropic.cpp)
+  target_link_libraries(bench_isotropic PRIVATE dd_opt_isotropic)
+endif()

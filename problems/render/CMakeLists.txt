@@ -21,5 +21,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 # Micro-benchmark (built, never run by the tests): ms per 800x600 frame of a ~20K-triangle torus.
-add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE dd_opt_render)
+if(DD_OPT_BUILD_BENCH)
+  add_executable(bench_render bench_render.cpp)
+  target_link_libraries(bench_render PRIVATE dd_opt_render)
+endif()
