@@ -85,50 +85,50 @@ void sweep(const std::string& what, int count, Make make) {
 template <int d>
 void all_families() {
   const int n = 4000;
-  sweep<d>("random", n, [](Rng& r) { return r.matrix<d>(); });
-  sweep<d>("random, wide range of scales", n, [](Rng& r) { return std::pow(10.0, 8.0 * r.uniform()) * r.matrix<d>(); });
-  sweep<d>("rotations", n, [](Rng& r) { return r.rotation<d>(); });
-  sweep<d>("near rotations", n, [](Rng& r) {
+  sweep<d>("random", n, [](Rng& r) -> Mat<d> { return r.matrix<d>(); });
+  sweep<d>("random, wide range of scales", n, [](Rng& r) -> Mat<d> { return std::pow(10.0, 8.0 * r.uniform()) * r.matrix<d>(); });
+  sweep<d>("rotations", n, [](Rng& r) -> Mat<d> { return r.rotation<d>(); });
+  sweep<d>("near rotations", n, [](Rng& r) -> Mat<d> {
     return Mat<d>(r.rotation<d>() * (Mat<d>::Identity() + 1e-3 * r.matrix<d>()));
   });
-  sweep<d>("inverted", n, [](Rng& r) {
+  sweep<d>("inverted", n, [](Rng& r) -> Mat<d> {
     Mat<d> F = r.matrix<d>();
     if (F.determinant() > 0.0) F.col(0) *= -1.0;
     return F;
   });
-  sweep<d>("improper rotations", n, [](Rng& r) {
+  sweep<d>("improper rotations", n, [](Rng& r) -> Mat<d> {
     Mat<d> F = r.rotation<d>();
     F.col(d - 1) *= -1.0;
     return F;
   });
-  sweep<d>("near singular", n, [](Rng& r) {
+  sweep<d>("near singular", n, [](Rng& r) -> Mat<d> {
     Vec<d> s = Vec<d>::Constant(1.0);
     for (int i = 0; i < d; ++i) s[i] = 0.5 + r.uniform(0.0, 1.0);
     s[d - 1] = std::pow(10.0, -12.0 * r.uniform(0.0, 1.0)) * (r.uniform() > 0 ? 1.0 : -1.0);
     return r.with_singular_values<d>(s);
   });
-  sweep<d>("exactly singular", n, [](Rng& r) {
+  sweep<d>("exactly singular", n, [](Rng& r) -> Mat<d> {
     Mat<d> F = r.matrix<d>();
     F.col(d - 1) = F.col(0) * r.uniform();  // rank d−1
     return F;
   });
-  sweep<d>("rank one", n, [](Rng& r) {
+  sweep<d>("rank one", n, [](Rng& r) -> Mat<d> {
     Vec<d> a = r.matrix<d>().col(0), b = r.matrix<d>().col(1);
     return Mat<d>(a * b.transpose());
   });
-  sweep<d>("repeated singular values", n, [](Rng& r) {
+  sweep<d>("repeated singular values", n, [](Rng& r) -> Mat<d> {
     const double a = 0.2 + r.uniform(0.0, 2.0);
     Vec<d> s = Vec<d>::Constant(a);
     if (d == 3 && r.uniform() > 0.0) s[2] = 0.2 + r.uniform(0.0, 2.0);
     if (r.uniform() > 0.5) s[d - 1] = -s[d - 1];
     return r.with_singular_values<d>(s);
   });
-  sweep<d>("nearly repeated singular values", n, [](Rng& r) {
+  sweep<d>("nearly repeated singular values", n, [](Rng& r) -> Mat<d> {
     Vec<d> s = Vec<d>::Constant(1.3);
     for (int i = 0; i < d; ++i) s[i] += std::pow(10.0, -14.0 * r.uniform(0.0, 1.0)) * r.uniform();
     return r.with_singular_values<d>(s);
   });
-  sweep<d>("two tiny singular values", n, [](Rng& r) {
+  sweep<d>("two tiny singular values", n, [](Rng& r) -> Mat<d> {
     Vec<d> s = Vec<d>::Constant(1e-7 * r.uniform());
     s[0] = 1.0;
     if (d == 3) s[1] = 1e-6;
