@@ -86,7 +86,8 @@ template <int d>
 void all_families() {
   const int n = 4000;
   sweep<d>("random", n, [](Rng& r) -> Mat<d> { return r.matrix<d>(); });
-  sweep<d>("random, wide range of scales", n, [](Rng& r) -> Mat<d> { return std::pow(10.0, 8.0 * r.uniform()) * r.matrix<d>(); });
+  sweep<d>("random, wide range of scales", n,
+           [](Rng& r) -> Mat<d> { return std::pow(10.0, 8.0 * r.uniform()) * r.matrix<d>(); });
   sweep<d>("rotations", n, [](Rng& r) -> Mat<d> { return r.rotation<d>(); });
   sweep<d>("near rotations", n, [](Rng& r) -> Mat<d> {
     return Mat<d>(r.rotation<d>() * (Mat<d>::Identity() + 1e-3 * r.matrix<d>()));
