@@ -57,6 +57,45 @@ class Stopwatch {
  private:
   std::chrono::steady_clock::time_point start_;
 };
+/// Checks a solve's options and the size of `x`. On failure the summary says why (termination
+/// kInvalidOptions) and the result is false.
+template <class Options, Objective P>
+bool validate_solve(const Options& options, const P& objective, const Vector& x, SolverSummary& summary) {
+  std::string error;
+  if (!options.validate(&error)) {
+    summary.termination = TerminationType::kInvalidOptions;
+    summary.message = error;
+    return false;
+  }
+  if (x.size() != objective.num_dofs()) {
+    summary.termination = TerminationType::kInvalidOptions;
+    summary.message = "x has " + std::to_string(x.size()) + " entries, the objective " +
+                      std::to_string(objective.num_dofs());
+    return false;
+  }
+  return true;
+}
+
+/// Evaluates the starting point into `g` and records it in the summary: initial and final
+/// energy and gradient norm, the gradient target, and records[0]. Returns the energy.
+template <Objective P>
+double record_start(const P& objective, const Vector& x, const StoppingCriteria& stopping, Vector& g,
+                    SolverSummary& summary) {
+  double f;
+  {
+    Stopwatch sw;
+    f = objective.value_gradient(x, g);
+    summary.time.gradient += sw.seconds();
+  }
+  summary.initial_energy = summary.final_energy = f;
+  summary.initial_gradient_norm = summary.final_gradient_norm = g.norm();
+  summary.gradient_target = stopping.target(summary.initial_gradient_norm);
+  IterationRecord start;
+  start.energy = f;
+  start.gradient_norm = summary.initial_gradient_norm;
+  summary.records.push_back(start);
+  return f;
+}
 }  // namespace detail
 
 /// Runs the shared loop from `x` (overwritten with the result).
@@ -65,33 +104,10 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
                                std::string solver_name) {
   SolverSummary summary;
   summary.solver = std::move(solver_name);
-  std::string error;
-  if (!options.validate(&error)) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = error;
-    return summary;
-  }
-  if (x.size() != objective.num_dofs()) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = "x has " + std::to_string(x.size()) + " entries, the objective " +
-                      std::to_string(objective.num_dofs());
-    return summary;
-  }
+  if (!detail::validate_solve(options, objective, x, summary)) return summary;
   detail::Stopwatch total;
   Vector g, g_new, x_new, p;
-  double f;
-  {
-    detail::Stopwatch sw;
-    f = objective.value_gradient(x, g);
-    summary.time.gradient += sw.seconds();
-  }
-  summary.initial_energy = summary.final_energy = f;
-  summary.initial_gradient_norm = summary.final_gradient_norm = g.norm();
-  summary.gradient_target = options.stopping.target(summary.initial_gradient_norm);
-  IterationRecord start;
-  start.energy = f;
-  start.gradient_norm = summary.initial_gradient_norm;
-  summary.records.push_back(start);
+  double f = detail::record_start(objective, x, options.stopping, g, summary);
   if (!std::isfinite(f) || !g.allFinite()) {
     summary.termination = TerminationType::kNonFiniteValue;
     summary.message = "the energy or gradient at the starting point is not finite";

@@ -55,34 +55,11 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
                          const GsddOptions& options = {}, std::string name = "GSDD") {
   SolverSummary summary;
   summary.solver = std::move(name);
-  std::string error;
-  if (!options.validate(&error)) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = error;
-    return summary;
-  }
-  if (x.size() != objective.num_dofs()) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = "x has " + std::to_string(x.size()) + " entries, the objective " +
-                      std::to_string(objective.num_dofs());
-    return summary;
-  }
+  if (!detail::validate_solve(options, objective, x, summary)) return summary;
   detail::Stopwatch total;
   const int factorizations_before = op.factorizations();
   Vector g, g_new, x_new, x_before, p_local;
-  double f;
-  {
-    detail::Stopwatch sw;
-    f = objective.value_gradient(x, g);
-    summary.time.gradient += sw.seconds();
-  }
-  summary.initial_energy = summary.final_energy = f;
-  summary.initial_gradient_norm = summary.final_gradient_norm = g.norm();
-  summary.gradient_target = options.stopping.target(summary.initial_gradient_norm);
-  IterationRecord start;
-  start.energy = f;
-  start.gradient_norm = summary.initial_gradient_norm;
-  summary.records.push_back(start);
+  double f = detail::record_start(objective, x, options.stopping, g, summary);
   auto finish = [&]() {
     summary.factorizations = op.factorizations() - factorizations_before;
     summary.time.total = total.seconds();

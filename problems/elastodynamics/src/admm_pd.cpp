@@ -122,37 +122,14 @@ template <class Model, int d>
 SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
   SolverSummary summary;
   summary.solver = "admm-pd";
-  std::string error;
-  if (!options_.validate(&error)) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = error;
-    return summary;
-  }
-  if (x.size() != objective_.num_dofs()) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = "x has " + std::to_string(x.size()) + " entries, the objective " +
-                      std::to_string(objective_.num_dofs());
-    return summary;
-  }
+  if (!detail::validate_solve(options_, objective_, x, summary)) return summary;
   detail::Stopwatch total;
   auto finish = [&]() {
     summary.time.total = total.seconds();
     return summary;
   };
   Vector g;
-  double f;
-  {
-    detail::Stopwatch sw;
-    f = objective_.value_gradient(x, g);
-    summary.time.gradient += sw.seconds();
-  }
-  summary.initial_energy = summary.final_energy = f;
-  summary.initial_gradient_norm = summary.final_gradient_norm = g.norm();
-  summary.gradient_target = options_.stopping.target(summary.initial_gradient_norm);
-  IterationRecord start;
-  start.energy = f;
-  start.gradient_norm = summary.initial_gradient_norm;
-  summary.records.push_back(start);
+  double f = detail::record_start(objective_, x, options_.stopping, g, summary);
   if (!std::isfinite(f) || !g.allFinite() || !x.allFinite()) {
     summary.termination = TerminationType::kNonFiniteValue;
     summary.message = "the energy or gradient at the starting point is not finite";
