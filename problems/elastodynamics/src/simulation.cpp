@@ -4,6 +4,7 @@
 #include "dd_opt/elastodynamics/admm_pd.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
 #include "dd_opt/isotropic/elasticity_models.hpp"
+#include "dd_opt/isotropic/laplacian.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
 #include "dd_opt/solvers/registry.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
@@ -297,24 +298,11 @@ class SimulationImpl final : public Simulation {
   SparseMatrix pd_matrix(double stiffness) const {
     const Index n = num_nodes();
     const auto& fixed = objective_.fixed_dofs();
-    auto node_fixed = [&](Index v) { return fixed[static_cast<size_t>(v) * d] != 0; };
-    const Elastic& elastic = objective_.template term<1>();
-    std::vector<Eigen::Triplet<double, Index>> triplets;
-    for (Index v = 0; v < n; ++v) triplets.emplace_back(v, v, node_fixed(v) ? 1.0 : masses_[v]);
-    for (Index e = 0; e < num_elements(); ++e) {
-      const Eigen::Matrix<double, d, d> B = elastic.rest_edge_inverse(e);  // Dₘ⁻¹
-      Eigen::Matrix<double, d + 1, d> G;                                   // ∂F/∂x per coordinate
-      G.template bottomRows<d>() = B;
-      G.row(0) = -B.colwise().sum();
-      const Eigen::Matrix<double, d + 1, d + 1> K = h_ * h_ * elastic.rest_volume(e) * stiffness * G * G.transpose();
-      for (int a = 0; a <= d; ++a)
-        for (int b = 0; b <= d; ++b) {
-          const Index va = elements_(e, a), vb = elements_(e, b);
-          if (va >= vb && !node_fixed(va) && !node_fixed(vb)) triplets.emplace_back(va, vb, K(a, b));
-        }
-    }
-    SparseMatrix A(n, n);
-    A.setFromTriplets(triplets.begin(), triplets.end());
+    std::vector<char> node_fixed(static_cast<size_t>(n));
+    for (Index v = 0; v < n; ++v) node_fixed[v] = fixed[static_cast<size_t>(v) * d];
+    SparseMatrix A = isotropic::rest_laplacian(objective_.template term<1>(), n, &node_fixed);
+    A *= h_ * h_ * stiffness;
+    for (Index v = 0; v < n; ++v) A.coeffRef(v, v) = node_fixed[v] ? 1.0 : A.coeffRef(v, v) + masses_[v];
     return A;
   }
 

@@ -14,6 +14,7 @@
 /// | `simplex_energy.hpp` | `SimplexEnergy<Model, d>`, an `ElementEnergy` over a simplicial mesh |
 
 #include "dd_opt/isotropic/density.hpp"
+#include "dd_opt/isotropic/laplacian.hpp"
 #include "dd_opt/isotropic/max_step.hpp"
 #include "dd_opt/isotropic/models.hpp"
 #include "dd_opt/isotropic/signed_svd.hpp"
