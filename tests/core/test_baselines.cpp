@@ -2,6 +2,7 @@
 // Cholesky initial inverse) and GSDD (Gauss–Seidel subdomain-preconditioned gradient descent).
 #include <doctest/doctest.h>
 
+#include "dd_opt/solvers/aqp.hpp"
 #include "dd_opt/solvers/gsdd.hpp"
 #include "dd_opt/solvers/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
@@ -238,7 +239,7 @@ TEST_CASE("the registry offers lbfgs-hi and gsdd, which reach the PN minimum") {
   const Vector x_pn = pn_minimum(obj, net.rest_positions);
   auto registry = MethodRegistry<P>::with_defaults();
   const auto names = registry.names();
-  for (const char* name : {"pn", "lbfgs", "lbfgs-h", "lbfgs-hi", "lbfgs-pd", "lbfgs-jh", "dot", "gsdd"}) {
+  for (const char* name : {"pn", "lbfgs", "lbfgs-h", "lbfgs-hi", "lbfgs-pd", "lbfgs-jh", "dot", "gsdd", "aqp"}) {
     CAPTURE(name);
     CHECK(std::find(names.begin(), names.end(), name) != names.end());
   }
@@ -286,4 +287,115 @@ TEST_CASE("the registry offers lbfgs-hi and gsdd, which reach the PN minimum") {
   MESSAGE("spring net 10x8, |g| <= 1e-9, 3 subdomains: iterations (line-search evaluations):" << line);
   context.incidence.reset();
   CHECK_THROWS_WITH_AS(registry.create("gsdd", context), doctest::Contains("connectivity"), std::invalid_argument);
+}
+
+namespace {
+/// Adds a box constraint |xᵢ − centerᵢ| < radius to an objective, as a barrier would: +∞
+/// outside, `max_feasible_step` to the box's face. Counts gradient evaluations outside the box
+/// and extrapolations the bound shortened.
+template <class P>
+struct BoxedObjective {
+  const P* inner;
+  Vector center;
+  double radius;
+  mutable int outside_evaluations = 0;
+  mutable int bounded_steps = 0;
+  Index num_dofs() const { return inner->num_dofs(); }
+  bool inside(const Vector& x) const { return ((x - center).cwiseAbs().array() < radius).all(); }
+  double value(const Vector& x) const { return inside(x) ? inner->value(x) : std::numeric_limits<double>::infinity(); }
+  double value_gradient(const Vector& x, Vector& g) const {
+    if (!inside(x)) ++outside_evaluations;
+    return inner->value_gradient(x, g);
+  }
+  double max_feasible_step(const Vector& x, const Vector& dx) const {
+    double a = std::numeric_limits<double>::infinity();
+    for (Index i = 0; i < x.size(); ++i) {
+      if (dx[i] > 0) a = std::min(a, (center[i] + radius - x[i]) / dx[i]);
+      if (dx[i] < 0) a = std::min(a, (center[i] - radius - x[i]) / dx[i]);
+    }
+    if (a < 2.0) ++bounded_steps;
+    return a;
+  }
+};
+}  // namespace
+
+TEST_CASE("AQP reaches the PN minimum, in fewer iterations than its unaccelerated form") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  const Vector x_pn = pn_minimum(obj, net.rest_positions);
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(net.rest_positions, g, H);
+  // A poor proxy (the Hessian's diagonal), so that the preconditioned problem is ill-conditioned
+  // and momentum pays.
+  SparseMatrix D(H.rows(), H.cols());
+  D.setIdentity();
+  D.diagonal() = H.diagonal();
+  H = D;
+  AqpOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+  options.stopping.max_iterations = 5000;
+  options.condition_estimate = 100.0;
+  FixedMatrixInverse proxy(H);
+  Vector x = net.rest_positions;
+  const SolverSummary aqp = solve_aqp(obj, x, proxy, options);
+  INFO(aqp.brief_report());
+  CHECK(aqp.converged());
+  CHECK(aqp.factorizations == 1);
+  CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+
+  options.condition_estimate = 1.0;  // θ = 0: proxy-preconditioned gradient descent
+  Vector x_gd = net.rest_positions;
+  const SolverSummary gd = solve_aqp(obj, x_gd, proxy, options);
+  CHECK(gd.converged());
+  MESSAGE("spring net 10x8, |g| <= 1e-9: AQP " << aqp.iterations << " iterations, without momentum " << gd.iterations);
+  CHECK(aqp.iterations < gd.iterations);
+
+  // Without momentum AQP is L-BFGS with no history around the same matrix, record by record.
+  LbfgsOptions lo;
+  static_cast<SolverOptions&>(lo) = options;
+  lo.history = 0;
+  FixedMatrixInverse proxy2(H);
+  Vector x_l = net.rest_positions;
+  const SolverSummary l = solve_lbfgs(obj, x_l, proxy2, lo);
+  REQUIRE(l.records.size() == gd.records.size());
+  for (size_t k = 0; k < l.records.size(); ++k) CHECK(l.records[k].energy == gd.records[k].energy);
+  CHECK((x_l - x_gd).norm() == 0.0);
+}
+
+TEST_CASE("AQP's extrapolation respects the objective's feasible step") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  const Vector x_pn = pn_minimum(obj, net.rest_positions);
+  // A box that just contains the minimum: momentum would carry the iterates out of it.
+  BoxedObjective<decltype(obj)> boxed{&obj, net.rest_positions, 1.02 * (x_pn - net.rest_positions).cwiseAbs().maxCoeff()};
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(net.rest_positions, g, H);
+  AqpOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+  options.stopping.max_iterations = 5000;
+  FixedMatrixInverse proxy(H);
+  Vector x = net.rest_positions;
+  const SolverSummary s = solve_aqp(boxed, x, proxy, options);
+  INFO(s.brief_report());
+  CHECK(s.converged());
+  CHECK(boxed.outside_evaluations == 0);
+  CHECK(boxed.bounded_steps > 0);
+  CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+}
+
+TEST_CASE("AQP rejects an impossible condition estimate") {
+  SpringNet net(4, 3);
+  auto obj = make_problem(net);
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(net.rest_positions, g, H);
+  FixedMatrixInverse proxy(H);
+  AqpOptions options;
+  options.condition_estimate = 0.5;
+  Vector x = net.rest_positions;
+  const SolverSummary s = solve_aqp(obj, x, proxy, options);
+  CHECK(s.termination == TerminationType::kInvalidOptions);
+  CHECK(s.message.find("condition_estimate") != std::string::npos);
 }

@@ -12,6 +12,16 @@
 ///                               Vector& p, PhaseTimes& t);      // fills p and p's initial step
 ///     void accepted(const Vector& s, const Vector& y);            // s = x⁺ − x, y = g⁺ − g
 ///     bool restart();   // drop any history; true if a fresh direction may differ (retry)
+///
+/// and optionally, for accelerated (momentum) methods such as AQP:
+///
+///     bool extrapolate(const P& objective, const Vector& x, Vector& y, PhaseTimes& t);
+///
+/// which may move the line search's base point from x to a feasible y (returning true); the
+/// direction is then computed, and the line search run, at y, and the accepted point is
+/// y + α p. A retry after `restart()` starts from x again, and an extrapolated iteration that
+/// lowers neither the energy nor the gradient norm calls `restart()` (dropping the momentum)
+/// instead of counting towards the stall test.
 
 #include "dd_opt/line_search/backtracking.hpp"
 #include "dd_opt/objective/objective.hpp"
@@ -50,6 +60,11 @@ struct DirectionStatus {
 };
 
 namespace detail {
+template <class S, class P>
+concept ExtrapolatingStrategy = requires(S& s, const P& p, const Vector& x, Vector& y, PhaseTimes& t) {
+  { s.extrapolate(p, x, y, t) } -> std::convertible_to<bool>;
+};
+
 class Stopwatch {
  public:
   Stopwatch() : start_(std::chrono::steady_clock::now()) {}
@@ -107,6 +122,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
   if (!detail::validate_solve(options, objective, x, summary)) return summary;
   detail::Stopwatch total;
   Vector g, g_new, x_new, p;
+  Vector y, g_y;  // extrapolated base point and its gradient (accelerated strategies only)
   double f = detail::record_start(objective, x, options.stopping, g, summary);
   if (!std::isfinite(f) || !g.allFinite()) {
     summary.termination = TerminationType::kNonFiniteValue;
@@ -134,18 +150,37 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
     rec.iteration = it;
     PhaseTimes& t = rec.time;
 
-    DirectionStatus dir = strategy.direction(objective, x, f, g, p, t);
+    // The line search's base point: x, or the strategy's extrapolation of it.
+    const Vector* base = &x;
+    const Vector* base_g = &g;
+    double base_f = f;
+    if constexpr (detail::ExtrapolatingStrategy<Strategy, P>) {
+      if (strategy.extrapolate(objective, x, y, t)) {
+        detail::Stopwatch sw;
+        const double fy = objective.value_gradient(y, g_y);
+        t.gradient += sw.seconds();
+        if (std::isfinite(fy) && g_y.allFinite()) {
+          base = &y;
+          base_g = &g_y;
+          base_f = fy;
+        }
+      }
+    }
+    DirectionStatus dir = strategy.direction(objective, *base, base_f, *base_g, p, t);
     LineSearchResult ls;
     if (dir.ok) {
       detail::Stopwatch sw;
-      ls = backtracking_line_search(objective, x, f, g, p, dir.initial_step, options.line_search, x_new);
+      ls = backtracking_line_search(objective, *base, base_f, *base_g, p, dir.initial_step, options.line_search, x_new);
       t.line_search += sw.seconds();
       rec.line_search_evaluations += ls.evaluations;
       // A direction that is not descent, or along which no step is accepted, gets one retry
-      // with the strategy's history dropped.
+      // from x with the strategy's history dropped.
       if (!ls.ok() && ls.status != LineSearchStatus::kNoFeasibleStep && strategy.restart()) {
         rec.restarted = true;
         ++summary.restarts;
+        base = &x;
+        base_g = &g;
+        base_f = f;
         dir = strategy.direction(objective, x, f, g, p, t);
         if (dir.ok) {
           detail::Stopwatch sw2;
@@ -168,7 +203,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       summary.iterations = it - 1;
       break;
     }
-    rec.directional_derivative = g.dot(p);
+    rec.directional_derivative = base_g->dot(p);
     double f_new;
     {
       detail::Stopwatch sw;
@@ -187,9 +222,14 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       t.direction += sw.seconds();
     }
     rec.step = ls.step;
-    rec.step_norm = ls.step * p.norm();
+    rec.step_norm = base == &x ? ls.step * p.norm() : (x_new - x).norm();
     const bool progress = f_new < f || g_new.squaredNorm() < g.squaredNorm();
-    stalled = progress ? 0 : stalled + 1;
+    if (progress)
+      stalled = 0;
+    else if (base != &x)
+      strategy.restart();  // an extrapolation that overshot: drop the momentum, not a stall
+    else
+      ++stalled;
     x.swap(x_new);
     g.swap(g_new);
     f = f_new;

@@ -17,12 +17,14 @@
 /// | `lbfgs-hi` | L-BFGS, incomplete Cholesky of the lagged Hessian as H₀ (refactorized once per solve) |
 /// | `lbfgs-jh` | L-BFGS, block-Jacobi lagged Hessian on a node partition |
 /// | `dot` | DOT: L-BFGS, overlapping domain-decomposed lagged Hessian |
+/// | `aqp` | AQP: proxy-preconditioned gradient descent with momentum (the constant matrix as proxy) |
 /// | `gsdd` | GSDD: Gauss–Seidel sweeps of subdomain-preconditioned gradient descent (DOT's decomposition and Hᵢ) |
 ///
 /// Problems may register their own methods on a registry (e.g. elastodynamics adds `admm-pd`,
 /// ADMM-PD of Overby et al. 2017, in problems/elastodynamics/src/simulation.cpp).
 
 #include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/solvers/aqp.hpp"
 #include "dd_opt/solvers/gsdd.hpp"
 #include "dd_opt/solvers/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
@@ -69,9 +71,12 @@ struct MethodContext {
   std::optional<ElementIncidence> incidence;
   PartCount parts{4, 0};
   MergeWeighting merge = MergeWeighting::kAverage;  ///< DOT's merge of overlapping solutions
-  /// Per-coordinate constant matrix for `lbfgs-pd` (lower triangle, n × n for n nodes).
+  /// Per-coordinate constant matrix for `lbfgs-pd` and AQP's proxy (lower triangle, n × n for
+  /// n nodes, applied to each of `constant_matrix_components` interleaved coordinates).
   std::optional<SparseMatrix> constant_matrix;
   int constant_matrix_components = 1;
+  /// AQP's condition-number estimate κ (momentum θ = (1 − √(1/κ)) / (1 + √(1/κ))).
+  double condition_estimate = AqpOptions{}.condition_estimate;
 };
 
 template <SecondOrderObjective P>
@@ -180,6 +185,21 @@ class GsddMethod final : public Method<P> {
 };
 
 template <SecondOrderObjective P>
+class AqpMethod final : public Method<P> {
+ public:
+  AqpMethod(const P& objective, FixedMatrixInverse proxy, AqpOptions options)
+      : objective_(objective), proxy_(std::move(proxy)), options_(std::move(options)) {}
+  std::string name() const override { return "aqp"; }
+  SolverSummary solve(Vector& x) override { return solve_aqp(objective_, x, proxy_, options_, "aqp"); }
+  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
+
+ private:
+  const P& objective_;
+  FixedMatrixInverse proxy_;
+  AqpOptions options_;
+};
+
+template <SecondOrderObjective P>
 const ElementIncidence& require_incidence(const MethodContext<P>& c, const char* method) {
   if (!c.incidence) throw std::invalid_argument(std::string("method \"") + method + "\" needs the element connectivity to decompose");
   return *c.incidence;
@@ -215,6 +235,17 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           return std::make_unique<detail::LbfgsMethod<P, FixedMatrixInverse>>(
               "lbfgs-pd", *c.objective,
               FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver), c.options);
+        });
+  r.add("aqp",
+        "AQP (Kovalsky et al. 2016): gradient descent preconditioned by the constant matrix, with momentum",
+        [](const MethodContext<P>& c) {
+          if (!c.constant_matrix) throw std::invalid_argument("method \"aqp\" needs the problem's constant matrix");
+          AqpOptions o;
+          static_cast<SolverOptions&>(o) = c.options;
+          o.condition_estimate = c.condition_estimate;
+          return std::make_unique<detail::AqpMethod<P>>(
+              *c.objective, FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver),
+              std::move(o));
         });
   r.add("lbfgs-hi",
         "L-BFGS whose initial inverse Hessian is an incomplete Cholesky factor of the lagged Hessian, "
