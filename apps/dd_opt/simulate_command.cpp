@@ -6,6 +6,8 @@
 
 #ifdef DD_OPT_HAVE_RENDER
 #include "dd_opt/mesh/mesh.hpp"
+#include "dd_opt/mesh/obj.hpp"
+#include "dd_opt/render/gif.hpp"
 #include "dd_opt/render/render.hpp"
 #endif
 
@@ -13,6 +15,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -78,6 +81,52 @@ void render_picture(const Simulation& sim, const fs::path& dir, bool last, const
     render::write_png(file, render::render_planar_mesh(P, sim.elements(), render::Planar2DOptions{}));
   }
 }
+
+/// animation.gif from the frame OBJs in OUT/frames (written by every run, resumed ones included),
+/// framed by the union of their bounding boxes so the camera stays still. Returns false when
+/// there are fewer than two frame files.
+bool write_animation(const fs::path& out_dir, int dimension) {
+  std::vector<fs::path> files;
+  if (!fs::is_directory(out_dir / "frames")) return false;
+  for (const auto& entry : fs::directory_iterator(out_dir / "frames"))
+    if (entry.path().extension() == ".obj") files.push_back(entry.path());
+  if (files.size() < 2) return false;
+  std::sort(files.begin(), files.end());  // zero-padded frame numbers
+  mesh::ReadOptions lenient;
+  lenient.allow_degenerate = true;
+  lenient.allow_inverted = true;
+  constexpr int kWidth = 400, kHeight = 300, kDelayCs = 8;
+  render::GifWriter gif(out_dir / "animation.gif", kWidth, kHeight, kDelayCs);
+  if (dimension == 3) {
+    std::vector<mesh::SurfaceMesh> frames;
+    Eigen::AlignedBox3d box;
+    for (const auto& f : files) {
+      frames.push_back(mesh::read_obj_surface(f, lenient));
+      for (Eigen::Index i = 0; i < frames.back().vertices.rows(); ++i)
+        box.extend(Eigen::Vector3d(frames.back().vertices.row(i).transpose()));
+    }
+    render::RenderOptions options;
+    options.width = kWidth;
+    options.height = kHeight;
+    options.frame_box = box;
+    for (const auto& m : frames) gif.add_frame(render::render_surface(m.vertices, m.faces, options));
+  } else {
+    std::vector<mesh::SimplexMesh> frames;
+    Eigen::AlignedBox2d box;
+    for (const auto& f : files) {
+      frames.push_back(mesh::read_planar_obj(f, lenient));
+      for (Eigen::Index i = 0; i < frames.back().vertices.rows(); ++i)
+        box.extend(Eigen::Vector2d(frames.back().vertices.row(i).transpose()));
+    }
+    render::Planar2DOptions options;
+    options.width = kWidth;
+    options.height = kHeight;
+    options.frame_box = box;
+    for (const auto& m : frames) gif.add_frame(render::render_planar_mesh(m.vertices, m.elements, options));
+  }
+  gif.finish();
+  return true;
+}
 #endif
 
 int run_simulate(const SimulateArgs& a) {
@@ -135,6 +184,10 @@ int run_simulate(const SimulateArgs& a) {
     };
 #endif
   const SimulateResult result = simulate(scene, options);
+  bool animation = false;
+#ifdef DD_OPT_HAVE_RENDER
+  if (!a.no_pictures) animation = write_animation(result.out_dir, scene.mesh.dimension);
+#endif
   const auto& s = result.summary;
   const int converged = [&] {
     int c = 0;
@@ -144,14 +197,14 @@ int run_simulate(const SimulateArgs& a) {
   std::printf("method %s: %zu frames, %d converged to the CN target, %.3f s/frame, %.1f iterations/frame\n",
               s["method"].get<std::string>().c_str(), result.frames.size(), converged,
               s["mean_time_per_frame_s"].get<double>(), s["mean_iterations_per_frame"].get<double>());
-  std::printf("outputs in %s (summary.json, iterations.csv, frames/, checkpoint.bin%s)\n",
+  std::printf("outputs in %s (summary.json, iterations.csv, frames/, checkpoint.bin%s%s)\n",
               result.out_dir.string().c_str(),
 #ifdef DD_OPT_HAVE_RENDER
-              ", first.png, last.png"
+              a.no_pictures ? "" : ", first.png, last.png",
 #else
-              ""
+              "",
 #endif
-  );
+              animation ? ", animation.gif" : "");
   return converged == static_cast<int>(result.frames.size()) ? 0 : 2;
 }
 
@@ -163,7 +216,7 @@ void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
   cmd->add_flag("--resume", a.resume, "continue from OUT/checkpoint.bin");
   cmd->add_flag("--vtu", a.vtu, "also write a VTU per frame and a .pvd series");
   cmd->add_flag("--quiet", a.quiet, "no progress output");
-  cmd->add_flag("--no-pictures", a.no_pictures, "do not render first.png / last.png");
+  cmd->add_flag("--no-pictures", a.no_pictures, "do not render first.png / last.png / animation.gif");
   cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot / lbfgs-jh (overrides the scene)")
       ->check(CLI::PositiveNumber);
 }

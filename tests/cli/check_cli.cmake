@@ -29,12 +29,30 @@ if(NOT frames EQUAL 2 OR NOT method STREQUAL "dot" OR NOT converged)
   message(FATAL_ERROR "unexpected summary: ${summary}")
 endif()
 
+# With the renderer, the pictures and the animation (frames 0-2) are there.
+set(have_pictures FALSE)
+if(EXISTS "${WORK}/run/first.png")
+  set(have_pictures TRUE)
+  file(READ "${WORK}/run/animation.gif" gif_head LIMIT 6 HEX)
+  if(NOT gif_head STREQUAL "474946383961")  # "GIF89a"
+    message(FATAL_ERROR "animation.gif is not a GIF89a file")
+  endif()
+  file(SIZE "${WORK}/run/animation.gif" gif_size_2)
+endif()
+
 # --resume continues to 3 frames without redoing the first two.
 run(TRUE "${DD_OPT}" simulate "${SCENE}" --frames 3 --out "${WORK}/run" --method dot --resume)
 file(READ "${WORK}/run/summary.json" summary)
 string(JSON frames LENGTH "${summary}" frames)
 if(NOT frames EQUAL 3 OR NOT out MATCHES "resuming after frame 2")
   message(FATAL_ERROR "resume did not continue from frame 2: ${out}")
+endif()
+if(have_pictures)
+  # The animation is rebuilt from every frame file, the resumed run's and the earlier ones.
+  file(SIZE "${WORK}/run/animation.gif" gif_size_3)
+  if(NOT gif_size_3 GREATER gif_size_2)
+    message(FATAL_ERROR "animation.gif after --resume (${gif_size_3} bytes) holds no more frames than before (${gif_size_2})")
+  endif()
 endif()
 
 # Bad input: an unknown key is named, an unknown method is named, a missing file is named.

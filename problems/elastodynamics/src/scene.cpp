@@ -20,8 +20,8 @@ using nlohmann::json;
 
 namespace {
 
-constexpr std::string_view kMethods[] = {"dot",      "pn",   "lbfgs-pd", "lbfgs-h", "lbfgs-hi",
-                                         "lbfgs-jh", "gsdd", "admm-pd",  "admm-dd"};
+constexpr std::string_view kMethods[] = {"dot",  "pn",      "lbfgs-pd", "lbfgs-h", "lbfgs-hi", "lbfgs-jh",
+                                         "gsdd", "admm-pd", "admm-dd",  "aqp",     "lbfgs"};
 
 /// Shortest round-trip text of a double.
 std::string num(double v) {
