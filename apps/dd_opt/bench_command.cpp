@@ -1,5 +1,7 @@
 // `dd_opt bench`: scenes × methods at the same tolerance, each run in its own process (so peak
-// memory is per run), medians over repeats, a table on stdout and bench.json / bench.md.
+// memory is per run), medians over repeats, a table on stdout and bench.json / bench.md, and PNG
+// plots (plots/<scene>_convergence.png, plots/<scene>_subdomain_sweep.png).
+#include "bench_plots.hpp"
 #include "commands.hpp"
 
 #include <nlohmann/json.hpp>
@@ -38,6 +40,7 @@ struct BenchArgs {
   std::string data_dir;
   std::vector<int> sweep;  // subdomain counts for DOT (iterations against subdomains)
   std::string sweep_scene;
+  int plot_frame = 0;  // frame of the convergence plots; 0: the last
 };
 
 struct RunResult {
@@ -138,7 +141,9 @@ int run_bench(const BenchArgs& a) {
         "line search | peak MB | converged |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::printf("%-28s %-9s %9s %9s %8s %6s %6s %6s %6s %6s %8s %s\n", "scene", "method", "s/frame", "it/frame",
               "ls/frame", "grad", "hess", "fact", "solve", "ls", "peakMB", "conv");
+  out["plots"] = nlohmann::json::array();
   for (const auto& scene : a.scenes) {
+    std::vector<std::pair<std::string, fs::path>> first_runs;  // for the convergence plot
     for (const auto& method : a.methods) {
       std::vector<double> t, it, ls, mem;
       std::map<std::string, std::vector<double>> shares;
@@ -146,6 +151,7 @@ int run_bench(const BenchArgs& a) {
       for (int rep = 0; rep < a.repeats; ++rep) {
         const fs::path dir = fs::path(a.out) / "runs" / (stem(scene) + "_" + method + "_" + std::to_string(rep));
         RunResult r = run_one(scene, method, a.frames, a.threads, dir, a.data_dir, 0);
+        if (rep == 0) first_runs.emplace_back(method, dir);
         if (!r.ok) {
           ok = false;
           break;
@@ -187,6 +193,12 @@ int run_bench(const BenchArgs& a) {
                                                  {"line_search", sh("line_search")}}},
                                 {"all_converged", conv}});
     }
+    const fs::path png = fs::path(a.out) / "plots" / (stem(scene) + "_convergence.png");
+    const std::string which = a.plot_frame > 0 ? "frame " + std::to_string(a.plot_frame) : "last frame";
+    if (write_convergence_plot(png, stem(scene) + ": " + which, first_runs, a.plot_frame)) {
+      out["plots"].push_back(png.string());
+      md << "\n![" << stem(scene) << " convergence](plots/" << png.filename().string() << ")\n\n";
+    }
   }
   if (!a.sweep.empty()) {
     const std::string scene = a.sweep_scene.empty() ? a.scenes.front() : a.sweep_scene;
@@ -194,22 +206,32 @@ int run_bench(const BenchArgs& a) {
        << "| subdomains | it/frame | s/frame |\n|---|---|---|\n";
     out["subdomain_sweep"] = nlohmann::json::array();
     std::printf("\nDOT subdomain sweep on %s\n%10s %9s %9s\n", stem(scene).c_str(), "subdomains", "it/frame", "s/frame");
+    std::vector<int> parts_done;
+    std::vector<double> it_done, s_done;
     for (int parts : a.sweep) {
       const fs::path dir = fs::path(a.out) / "runs" / (stem(scene) + "_dot_sweep" + std::to_string(parts));
       RunResult r = run_one(scene, "dot", a.frames, a.threads, dir, a.data_dir, parts);
       if (!r.ok) continue;
+      parts_done.push_back(parts);
+      it_done.push_back(r.it_per_frame);
+      s_done.push_back(r.s_per_frame);
       std::printf("%10d %9.1f %9.3f\n", parts, r.it_per_frame, r.s_per_frame);
       md << "| " << parts << " | " << r.it_per_frame << " | " << r.s_per_frame << " |\n";
       out["subdomain_sweep"].push_back({{"subdomains", parts}, {"it_per_frame", r.it_per_frame},
                                         {"s_per_frame", r.s_per_frame}, {"dir", dir.string()}});
+    }
+    const fs::path png = fs::path(a.out) / "plots" / (stem(scene) + "_subdomain_sweep.png");
+    if (write_sweep_plot(png, stem(scene) + ": DOT against subdomains", parts_done, it_done, s_done)) {
+      out["plots"].push_back(png.string());
+      md << "\n![" << stem(scene) << " subdomain sweep](plots/" << png.filename().string() << ")\n";
     }
   }
   md << "\nBLAS: " << out["blas"].get<std::string>() << "; " << a.frames << " frames, median of " << a.repeats
      << " runs, " << a.threads << " threads.\n";
   std::ofstream(fs::path(a.out) / "bench.json") << out.dump(2) << "\n";
   std::ofstream(fs::path(a.out) / "bench.md") << md.str();
-  std::printf("\nBLAS: %s\nwrote %s/bench.json and %s/bench.md\n", out["blas"].get<std::string>().c_str(),
-              a.out.c_str(), a.out.c_str());
+  std::printf("\nBLAS: %s\nwrote %s/bench.json, %s/bench.md and %zu plots in %s/plots\n",
+              out["blas"].get<std::string>().c_str(), a.out.c_str(), a.out.c_str(), out["plots"].size(), a.out.c_str());
   return 0;
 }
 
@@ -230,6 +252,8 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--sweep-subdomains", args.sweep, "DOT subdomain counts to sweep, e.g. 1,2,4,8,16,32,64")
       ->delimiter(',');
   cmd->add_option("--sweep-scene", args.sweep_scene, "scene of the sweep (default: the first scene)");
+  cmd->add_option("--plot-frame", args.plot_frame, "frame shown in the convergence plots (default: the last)")
+      ->check(CLI::PositiveNumber);
   cmd->final_callback([] {
     if (run_bench(args) != 0) throw CLI::RuntimeError(1);
   });

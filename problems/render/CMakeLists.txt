@@ -9,6 +9,7 @@ add_library(dd_opt_render STATIC
   src/gif.cpp
   src/image.cpp
   src/planar.cpp
+  src/plot.cpp
   src/png.cpp
   src/raster.cpp
   src/surface.cpp)

@@ -1,5 +1,5 @@
 # End-to-end checks of the dd_opt tool: a short demo run with every documented output, a resume,
-# and clear errors for bad input.
+# clear errors for bad input, and a small bench with its table, JSON and plots.
 add_test(NAME cli:simulate_outputs_and_errors
   COMMAND "${CMAKE_COMMAND}"
     "-DDD_OPT=$<TARGET_FILE:dd_opt_cli>"

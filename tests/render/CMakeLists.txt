@@ -7,4 +7,5 @@ dd_opt_add_test(test_render
     test_planar.cpp
     test_gif.cpp
     test_samples.cpp
+    test_plot.cpp
   LIBS dd_opt_render PNG::PNG)

@@ -316,7 +316,7 @@ class SimulationImpl final : public Simulation {
     context.parts = PartCount{scene_.solver.subdomain_count(num_nodes()), 0};
     const isotropic::LameParameters lame =
         isotropic::lame_from_young_poisson(scene_.material.young, scene_.material.poisson);
-    if (scene_.solver.method == "lbfgs-pd") {
+    if (scene_.solver.method == "lbfgs-pd" || scene_.solver.method == "aqp") {  // the methods on a constant matrix
       context.constant_matrix = pd_matrix(2.0 * lame.mu + lame.lambda);
       context.constant_matrix_components = d;
     }

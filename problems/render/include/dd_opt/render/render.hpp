@@ -6,4 +6,5 @@
 #include <dd_opt/render/gif.hpp>
 #include <dd_opt/render/image.hpp>
 #include <dd_opt/render/planar.hpp>
+#include <dd_opt/render/plot.hpp>
 #include <dd_opt/render/surface.hpp>

@@ -1,0 +1,23 @@
+#pragma once
+// PNG plots of `dd_opt bench`: convergence curves and the DOT subdomain sweep.
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace dd_opt::cli {
+
+/// One curve per (label, run directory): the gradient norm over the iterations of `frame`
+/// (1-based; 0 = each run's last frame) relative to that frame's target, on a log axis, from
+/// the run's iterations.csv and summary.json. Runs without those files are left out. Returns
+/// false (writing nothing) when no run has data, or when the build has no renderer.
+bool write_convergence_plot(const std::filesystem::path& png, const std::string& title,
+                            const std::vector<std::pair<std::string, std::filesystem::path>>& runs, int frame = 0);
+
+/// Iterations per frame (and s/frame, second curve on the same log axis) against the number
+/// of subdomains, log-scaled.
+bool write_sweep_plot(const std::filesystem::path& png, const std::string& title,
+                      const std::vector<int>& subdomains, const std::vector<double>& it_per_frame,
+                      const std::vector<double>& s_per_frame);
+
+}  // namespace dd_opt::cli
