@@ -81,6 +81,7 @@ bool write_sweep_plot(const fs::path& png, const std::string& title, const std::
   o.title = title;
   o.x_label = "subdomains";
   o.log_x = true;
+  o.x_ticks = it.x;
   o.log_y = true;
   fs::create_directories(png.parent_path());
   render::write_png(png, render::plot_lines({it, s}, o));

@@ -204,10 +204,11 @@ Image plot_lines(const std::vector<PlotSeries>& series, const PlotOptions& o) {
   auto py = [&](double v) { return bottom - ay.map(v) * (bottom - top); };
 
   if (!o.title.empty()) draw_text(image, (o.width - text_width(o.title, ts)) / 2, 6, o.title, ink, ts);
-  for (double t : ticks(ax.lo, ax.hi, ax.log)) {
+  for (double t : o.x_ticks.empty() ? ticks(ax.lo, ax.hi, ax.log) : o.x_ticks) {
+    if (!ax.plottable(t) || t < ax.lo || t > ax.hi) continue;
     const int x = static_cast<int>(std::lround(px(t)));
     draw_line(image, x, top, x, bottom, grid, 1);
-    const std::string label = format_tick(t, ax.log);
+    const std::string label = o.x_ticks.empty() ? format_tick(t, ax.log) : format_tick(t, false);
     draw_text(image, x - text_width(label, ts) / 2, bottom + 6, label, ink, ts);
   }
   for (double t : ticks(ay.lo, ay.hi, ay.log)) {

@@ -35,6 +35,9 @@ struct PlotOptions {
   std::string title, x_label, y_label;
   bool log_x = false;
   bool log_y = false;
+  /// Explicit x tick positions (e.g. the subdomain counts of a sweep); empty: decades on a log
+  /// axis, 1-2-5 steps on a linear one.
+  std::vector<double> x_ticks;
   std::vector<PlotReference> references;
   Rgb background{255, 255, 255};
   int text_scale = 2;  ///< pixels per font pixel
