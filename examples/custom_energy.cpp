@@ -3,6 +3,7 @@
 // area of the lifted triangle, A·√(1 + |∇u|²). The boundary heights are pinned to a saddle and
 // a weak per-node pull ½·w·u² (an elastic foundation) is added with dd_opt's NodalQuadratic.
 #include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/decomposition/dot.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
@@ -95,7 +96,18 @@ int main() {
   const dd_opt::SolverSummary lbfgs = dd_opt::solve_lbfgs(objective, u_lbfgs, lagged_hessian, lbfgs_options);
   std::printf("%s\n", lbfgs.brief_report().c_str());
 
+  // 4. DOT: the same L-BFGS around a lagged Hessian decomposed into 4 overlapping subdomains of
+  //    the surface's triangles (METIS), factorized in parallel once per solve.
+  dd_opt::Vector u_dot = u0;
+  auto decomposed = dd_opt::make_dot_operator(objective, surface, dd_opt::MetisPartitioner{}, dd_opt::PartCount{4});
+  dd_opt::LbfgsOptions dot_options = dd_opt::dot_default_options();
+  dot_options.stopping.gradient_tolerance = 1e-8;
+  const dd_opt::SolverSummary dot = dd_opt::solve_lbfgs(objective, u_dot, decomposed, dot_options, "dot");
+  std::printf("%s\n", dot.brief_report().c_str());
+
   const Index probe = node(n / 4, n / 2);  // (x, y) = (-0.5, 0), where x² − y² = 0.25
-  std::printf("height at (-0.5, 0): %.6f (PN), %.6f (L-BFGS)\n", u_pn[probe], u_lbfgs[probe]);
-  return pn.converged() && lbfgs.converged() ? 0 : 1;
+  std::printf("height at (-0.5, 0): %.6f (PN), %.6f (L-BFGS), %.6f (DOT)\n", u_pn[probe], u_lbfgs[probe],
+              u_dot[probe]);
+  const bool agree = (u_dot - u_pn).cwiseAbs().maxCoeff() < 1e-6 && (u_lbfgs - u_pn).cwiseAbs().maxCoeff() < 1e-6;
+  return pn.converged() && lbfgs.converged() && dot.converged() && agree ? 0 : 1;
 }
