@@ -6,6 +6,7 @@ add_library(dd_opt_elastodynamics STATIC
   src/animation.cpp
   src/simulation.cpp
   src/admm_pd.cpp
+  src/admm_dd.cpp
   src/simulate.cpp
 )
 add_library(dd_opt::elastodynamics ALIAS dd_opt_elastodynamics)

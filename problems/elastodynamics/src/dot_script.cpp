@@ -148,6 +148,8 @@ void Importer::time_stepper(const Line& l, Scene& s) {
   s.solver.method = std::string(method);
   const bool dd = method_uses_subdomains(method);
   const bool admm_pd = method == "admm-pd";
+  // The original caps ADMM-DD at 1000 ADMM iterations per time step (reference §4).
+  if (method == "admm-dd") s.solver.max_iterations = 1000;
   if (!dd && !admm_pd) {
     if (l.tokens.size() > 2) fail(l.number, "timeStepper " + name + " takes no values");
     return;

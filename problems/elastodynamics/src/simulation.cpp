@@ -1,6 +1,7 @@
 #include "dd_opt/elastodynamics/simulation.hpp"
 
 #include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/elastodynamics/admm_dd.hpp"
 #include "dd_opt/elastodynamics/admm_pd.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
 #include "dd_opt/isotropic/elasticity_models.hpp"
@@ -306,6 +307,22 @@ class SimulationImpl final : public Simulation {
     return A;
   }
 
+  /// Each subdomain's lumped mass from its own elements only (reference §3.1), at its nodes:
+  /// ADMM-DD's local inertia. The lumped mass is a sum of per-element shares, so these add up to
+  /// the global masses.
+  std::vector<Eigen::VectorXd> partial_masses(const Decomposition& dec) const {
+    std::vector<Eigen::VectorXd> out(static_cast<size_t>(dec.num_subdomains()));
+    for (Index s = 0; s < dec.num_subdomains(); ++s) {
+      const Subdomain& sd = dec.subdomains[s];
+      Eigen::MatrixXi own(static_cast<Eigen::Index>(sd.elements.size()), d + 1);
+      for (size_t k = 0; k < sd.elements.size(); ++k) own.row(static_cast<Eigen::Index>(k)) = elements_.row(sd.elements[k]);
+      const Eigen::VectorXd m = lumped_masses(rest_, own, scene_.material.density);
+      out[s].resize(static_cast<Eigen::Index>(sd.nodes.size()));
+      for (size_t k = 0; k < sd.nodes.size(); ++k) out[s][static_cast<Eigen::Index>(k)] = m[sd.nodes[k]];
+    }
+    return out;
+  }
+
   void build_method() {
     auto registry = MethodRegistry<Objective>::with_defaults();
     MethodContext<Objective> context;
@@ -324,6 +341,17 @@ class SimulationImpl final : public Simulation {
                  [this, lame](const MethodContext<Objective>& c) {
                    const double K = admm_pd_stiffness(lame);
                    return make_admm_pd_method<Model, d>(*c.objective, pd_matrix(K), K, c.options, c.linear_solver);
+                 });
+    registry.add("admm-dd",
+                 "ADMM-DD (the DOT authors' initial trial): consensus ADMM on DOT's decomposition, one local "
+                 "projected-Newton step per subdomain and iteration",
+                 [this](const MethodContext<Objective>& c) {
+                   const Index parts = std::min<Index>(c.parts.resolve(num_nodes()), std::max<Index>(1, num_elements()));
+                   Decomposition dec = Decomposition::overlapping(
+                       *c.incidence, MetisPartitioner().partition_elements(*c.incidence, parts), parts, d);
+                   std::vector<Eigen::VectorXd> local_masses = partial_masses(dec);
+                   return make_admm_dd_method<Model, d>(*c.objective, std::move(dec), std::move(local_masses), c.options,
+                                                        c.linear_solver);
                  });
     if (!registry.contains(scene_.solver.method))
       throw SceneError("method \"" + scene_.solver.method + "\" is not available for elastodynamics (available: " +
