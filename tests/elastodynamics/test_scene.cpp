@@ -338,6 +338,7 @@ TEST_CASE("importer: timeStepper forms") {
   CHECK(with("ADMM 0").max_iterations == 10);
   CHECK(with("ADMM 50").method == "admm-pd");
   CHECK(with("ADMMDD 8").method == "admm-dd");
+  CHECK(with("ADMMDD 8").max_iterations == 1000);  // the original's ADMM-DD cap
   CHECK(with("Newton").max_iterations == 10000);
   CHECK(contains(error_of([&] { with("DOT -1"); }), "ts.txt:4"));
   CHECK(contains(error_of([&] { with("DOT -3"); }), "ts.txt:4"));

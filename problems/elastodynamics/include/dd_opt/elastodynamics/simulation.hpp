@@ -8,7 +8,8 @@
 ///
 /// with lumped masses mᵢ, rest volumes Vₑ = |det Dₘ|/d!, Fixed Corotational or Stable
 /// Neo-Hookean Ψ, and the animation script's handles as fixed DOFs. The minimization uses any
-/// method of the library's registry (DOT, PN, L-BFGS-H, L-BFGS-PD, L-BFGS-JH, L-BFGS) and stops
+/// method of the library's registry (DOT, PN, L-BFGS-H, L-BFGS-PD, L-BFGS-JH, L-BFGS) or of
+/// the two registered here (ADMM-PD, ADMM-DD) and stops
 /// on DOT's characteristic-norm target (§3.5).
 
 #include "dd_opt/elastodynamics/animation.hpp"
