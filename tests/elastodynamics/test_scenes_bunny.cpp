@@ -127,3 +127,23 @@ TEST_CASE("two runs give identical results, and a resumed run is bit-identical")
   for (const char* key : {"total_time_s", "mean_time_per_frame_s", "mean_iterations_per_frame"}) CHECK(j.contains(key));
   fs::remove_all(dir);
 }
+
+TEST_CASE("ADMM-DD on a short bunny5K twist-stretch-squash meets the CN target at every frame") {
+  // 4 subdomains, the original's 1000-iteration cap; a second run repeats it exactly.
+  Scene s = bunny_scene("twistnsns_old", "admm-dd");
+  s.solver.max_iterations = 1000;
+  auto sim = make(s), again = make(s);
+  for (int k = 0; k < 3; ++k) {
+    const FrameRecord r = sim->step();
+    INFO(sim->last_summary().brief_report());
+    MESSAGE("bunny5K twistnsns_old ADMM-DD frame " << r.frame << ": " << r.iterations << " iterations, |g| "
+                                                   << r.grad_norm << " (target " << r.target << "), " << r.time_s
+                                                   << " s");
+    CHECK(r.converged);
+    CHECK(r.grad_norm <= r.target);
+    CHECK(again->step().iterations == r.iterations);
+  }
+  CHECK(sim->positions().allFinite());
+  CHECK((sim->positions() - again->positions()).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(sim->element_subdomains().size() == static_cast<size_t>(sim->num_elements()));
+}
