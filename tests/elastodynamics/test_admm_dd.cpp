@@ -156,7 +156,7 @@ TEST_CASE("ADMM-DD with one subdomain is local Newton on the whole problem and r
   CHECK(std::abs(s.final_energy - step.objective->value(x_pn)) <= 1e-10 * std::abs(s.final_energy));
 }
 
-TEST_CASE("ADMM-DD with several subdomains decreases the gradient by orders of magnitude towards PN's minimum") {
+TEST_CASE("ADMM-DD with several subdomains converges to PN's minimum") {
   GridStep step;
   Eigen::VectorXd x_pn = step.x0;
   ProjectedNewtonOptions pn;
@@ -173,10 +173,11 @@ TEST_CASE("ADMM-DD with several subdomains decreases the gradient by orders of m
   const double error = (x - x_pn).cwiseAbs().maxCoeff();
   MESSAGE("stretched 2D grid, 4 subdomains: " << s.brief_report() << "; position error " << error
                                               << " (displacement " << displacement << ")");
-  CHECK((s.termination == TerminationType::kConverged || s.termination == TerminationType::kMaxIterations));
+  // (Measured: 112 ADMM iterations to |g| 8.9e-10, position error 7.8e-9 of a 0.106 displacement.)
+  CHECK(s.converged());
+  CHECK(s.iterations < 500);
   CHECK(x.allFinite());
-  CHECK(s.final_gradient_norm < 1e-3 * s.initial_gradient_norm);
-  CHECK(error < 1e-3 * displacement);
+  CHECK(error < 1e-6 * displacement);
   for (Index i = 0; i < x.size(); ++i)
     if (step.objective->fixed_dofs()[i]) CHECK(x[i] == step.x0[i]);
   // Local refactorizations every 20 iterations, plus one consensus factorization per refresh
