@@ -164,7 +164,7 @@ void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
   cmd->add_flag("--vtu", a.vtu, "also write a VTU per frame and a .pvd series");
   cmd->add_flag("--quiet", a.quiet, "no progress output");
   cmd->add_flag("--no-pictures", a.no_pictures, "do not render first.png / last.png");
-  cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot / lbfgs-jh (overrides the scene)")
+  cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot, gsdd, lbfgs-jh, admm-dd (overrides the scene)")
       ->check(CLI::PositiveNumber);
 }
 
