@@ -21,7 +21,8 @@
 /// | `gsdd` | GSDD: Gauss–Seidel sweeps of subdomain-preconditioned gradient descent (DOT's decomposition and Hᵢ) |
 ///
 /// Problems may register their own methods on a registry (e.g. elastodynamics adds `admm-pd`,
-/// ADMM-PD of Overby et al. 2017, in problems/elastodynamics/src/simulation.cpp).
+/// ADMM-PD of Overby et al. 2017, and `admm-dd`, consensus ADMM on DOT's decomposition, in
+/// problems/elastodynamics/src/simulation.cpp).
 
 #include "dd_opt/decomposition/dot.hpp"
 #include "dd_opt/solvers/aqp.hpp"
