@@ -290,11 +290,9 @@ double AdmmDd<Model, d>::local_value(const Part& p, const Vector& xl, Vector* g,
     }
   }
   // Fixed DOFs: zero gradient, identity rows and columns (as the global objective does).
-  if (g || H)
-    for (Index j = 0; j < nl * d; ++j) {
-      if (!fixed[sd.dofs[j]]) continue;
-      if (g) (*g)[j] = 0.0;
-    }
+  if (g)
+    for (Index j = 0; j < nl * d; ++j)
+      if (fixed[sd.dofs[j]]) (*g)[j] = 0.0;
   if (H)
     for (Index col = 0; col < nl * d; ++col)
       for (Index q = p.A.outerIndexPtr()[col]; q < p.A.outerIndexPtr()[col + 1]; ++q) {
