@@ -209,7 +209,7 @@ int run_simulate(const SimulateArgs& a) {
 }
 
 void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
-  cmd->add_option("--method", a.method, "solver: dot, pn, lbfgs-h, lbfgs-pd, lbfgs-jh, lbfgs-hi, gsdd, aqp, admm-pd, lbfgs");
+  cmd->add_option("--method", a.method, "solver: dot, pn, lbfgs-h, lbfgs-pd, lbfgs-jh, lbfgs-hi, gsdd, aqp, admm-pd, admm-dd, lbfgs");
   cmd->add_option("--frames", a.frames, "number of time steps (overrides the scene)")->check(CLI::PositiveNumber);
   cmd->add_option("--out", a.out, "output directory (overrides the scene)");
   cmd->add_option("--threads", a.threads, "worker threads (default: all cores)")->check(CLI::PositiveNumber);
@@ -217,7 +217,7 @@ void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
   cmd->add_flag("--vtu", a.vtu, "also write a VTU per frame and a .pvd series");
   cmd->add_flag("--quiet", a.quiet, "no progress output");
   cmd->add_flag("--no-pictures", a.no_pictures, "do not render first.png / last.png / animation.gif");
-  cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot / lbfgs-jh (overrides the scene)")
+  cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot, gsdd, lbfgs-jh, admm-dd (overrides the scene)")
       ->check(CLI::PositiveNumber);
 }
 
