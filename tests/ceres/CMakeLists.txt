@@ -5,3 +5,9 @@ find_package(Ceres 2.1 REQUIRED)
 dd_opt_add_test(test_ceres
   SOURCES test_ceres_springs.cpp test_ceres_neo_hookean.cpp
   LIBS Ceres::ceres)
+if(TARGET dd_opt_deform)
+  # problems/deform against Ceres: its own executable, so the others need not rebuild.
+  dd_opt_add_test(test_ceres_deform
+    SOURCES test_ceres_deform.cpp
+    LIBS Ceres::ceres dd_opt_deform)
+endif()

@@ -34,6 +34,8 @@ FixedCorotational make_model() { return FixedCorotational{1.3, 4.1}; }
 template <>
 StableNeoHookean make_model() { return StableNeoHookean::from_lame(1.3, 4.1); }
 template <>
+NeoHookean make_model() { return NeoHookean(1.3, 4.1); }
+template <>
 SymmetricDirichlet make_model() { return {}; }
 template <>
 Arap make_model() { return {}; }
@@ -106,6 +108,7 @@ std::vector<Sample<d>> samples(Rng& rng) {
 
 #define ALL_CASES                                                                                                 \
   Case<FixedCorotational, 2>, Case<FixedCorotational, 3>, Case<StableNeoHookean, 2>, Case<StableNeoHookean, 3>, \
+      Case<NeoHookean, 2>, Case<NeoHookean, 3>, \
       Case<SymmetricDirichlet, 2>, Case<SymmetricDirichlet, 3>, Case<Arap, 2>, Case<Arap, 3>, Case<Mips, 2>,    \
       Case<Mips, 3>, Case<Amips, 2>, Case<Amips, 3>, Case<Conformal, 2>
 

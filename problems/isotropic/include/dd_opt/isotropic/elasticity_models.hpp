@@ -1,9 +1,10 @@
 #pragma once
 /// @file
-/// Hyperelastic models for elastodynamics: Fixed Corotational and Stable Neo-Hookean
-/// (dot-reference §2.2, §2.3), and the Lamé parameters from Young's modulus and Poisson ratio.
+/// Hyperelastic models: Fixed Corotational and Stable Neo-Hookean for elastodynamics
+/// (dot-reference §2.2, §2.3), the barrier neo-Hookean for deformation, and the Lamé
+/// parameters from Young's modulus and Poisson ratio.
 ///
-/// Both models are finite for inverted elements (`kNeedsPositiveDeterminant = false`), are
+/// FCR and SNH are finite for inverted elements (`kNeedsPositiveDeterminant = false`), are
 /// written for the signed singular values, and provide their formulas for d = 2 and 3.
 /// Notation: J = Π σ_i = det F; for a pair (i, j), σ_k is the remaining value in 3D and 1 in 2D.
 
@@ -151,6 +152,66 @@ struct StableNeoHookean {
   template <int d>
   double twist_eigenvalue(int i, int j, const Vec<d>& s) const {
     return mu + lambda * (s.prod() - alpha) * detail::remaining<d>(s, i, j);
+  }
+};
+
+/// Compressible neo-Hookean with the logarithmic barrier (Bonet & Wood), a barrier model
+/// (`kNeedsPositiveDeterminant = true`) for problems that must stay injective, e.g. 2D/3D
+/// deformation under the non-inverting line search:
+///
+///     Ψ = (μ/2)(Σ σ_i² − d) − μ ln J + (λ/2)(ln J)²,    P = μ(F − F⁻ᵀ) + λ ln J F⁻ᵀ.
+///
+/// Ψ(I) = 0, rest is stress free, and the rest tangent is linear elasticity's with (μ, λ).
+/// Ψ → +∞ as J → 0⁺. With Λ = λ ln J − μ:
+///   ψ_i = μσ_i + Λ/σ_i,  ψ_ii = μ + (λ − Λ)/σ_i²,  ψ_ij = λ/(σ_iσ_j),
+///   flip = μ − Λ/(σ_iσ_j),  twist = μ + Λ/(σ_iσ_j)   (closed forms, no quotients of differences).
+struct NeoHookean {
+  static constexpr bool kNeedsPositiveDeterminant = true;
+  double mu = 1.0;
+  double lambda = 1.0;
+
+  NeoHookean() = default;
+  /// @throws std::invalid_argument unless μ > 0 and λ ≥ 0 are finite.
+  NeoHookean(double mu_, double lambda_) : mu(mu_), lambda(lambda_) {
+    if (!(mu_ > 0.0) || !std::isfinite(mu_) || !(lambda_ >= 0.0) || !std::isfinite(lambda_))
+      throw std::invalid_argument("NeoHookean: need finite mu > 0 and lambda >= 0, got mu = " + std::to_string(mu_) +
+                                  ", lambda = " + std::to_string(lambda_));
+  }
+  static NeoHookean from_lame(const LameParameters& l) { return NeoHookean(l.mu, l.lambda); }
+
+  template <int d>
+  double psi(const Vec<d>& s) const {
+    const double lj = std::log(s.prod());
+    return 0.5 * mu * (s.squaredNorm() - d) - mu * lj + 0.5 * lambda * lj * lj;
+  }
+  template <int d>
+  Vec<d> dpsi(const Vec<d>& s) const {
+    const double L = big_lambda<d>(s);
+    return (mu * s.array() + L / s.array()).matrix();
+  }
+  template <int d>
+  Mat<d> d2psi(const Vec<d>& s) const {
+    const double L = big_lambda<d>(s);
+    Mat<d> H;
+    for (int i = 0; i < d; ++i) H(i, i) = mu + (lambda - L) / (s[i] * s[i]);
+    for (const auto& [i, j] : kPairs<d>) H(i, j) = H(j, i) = lambda / (s[i] * s[j]);
+    return H;
+  }
+  /// μ − Λ/(σ_iσ_j).
+  template <int d>
+  double flip_eigenvalue(int i, int j, const Vec<d>& s) const {
+    return mu - big_lambda<d>(s) / (s[i] * s[j]);
+  }
+  /// μ + Λ/(σ_iσ_j).
+  template <int d>
+  double twist_eigenvalue(int i, int j, const Vec<d>& s) const {
+    return mu + big_lambda<d>(s) / (s[i] * s[j]);
+  }
+
+ private:
+  template <int d>
+  double big_lambda(const Vec<d>& s) const {  // Λ = λ ln J − μ
+    return lambda * std::log(s.prod()) - mu;
   }
 };
 

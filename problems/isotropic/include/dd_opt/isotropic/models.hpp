@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// All isotropic models: `FixedCorotational`, `StableNeoHookean` (elasticity_models.hpp) and
+/// All isotropic models: `FixedCorotational`, `StableNeoHookean`, `NeoHookean` (elasticity_models.hpp) and
 /// `SymmetricDirichlet`, `Arap`, `Mips`, `Amips`, `Conformal` (distortion_models.hpp).
 
 #include "dd_opt/isotropic/distortion_models.hpp"

@@ -1,0 +1,15 @@
+# problems/deform: 2D (planar triangles) and 3D (tets) static deformation with handles —
+# handle files and slab rules, injective increments, distortion energies, any registry method.
+add_library(dd_opt_deform STATIC
+  src/handles.cpp
+  src/deform.cpp
+  src/deform2d.cpp
+  src/deform3d.cpp
+)
+add_library(dd_opt::deform ALIAS dd_opt_deform)
+target_include_directories(dd_opt_deform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(dd_opt_deform PUBLIC cxx_std_20)
+# elastodynamics: the bounding-box slab selection (select_border_slabs) and the opposite-facet
+# measure of the characteristic norm (opposite_facet_norm_sq) are shared with it.
+target_link_libraries(dd_opt_deform PUBLIC dd_opt::dd_opt dd_opt::isotropic dd_opt::mesh dd_opt::elastodynamics
+  nlohmann_json::nlohmann_json)

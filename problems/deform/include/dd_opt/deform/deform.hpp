@@ -1,0 +1,124 @@
+#pragma once
+/// @file
+/// Static (quasi-static, no inertia) deformation of planar triangle meshes and tet meshes with
+/// handles: minimize Σₑ Aₑ Ψ(Fₑ) over the free vertices with the handles at their targets.
+///
+/// ```cpp
+/// using namespace dd_opt::deform;
+/// const auto mesh = dd_opt::mesh::read_planar_obj("gecko.obj");
+/// const Handles h = read_handles("gecko_constraints.txt", mesh.vertices.rows(), 2);
+/// DeformOptions o;  o.energy = EnergyKind::kSymmetricDirichlet;  o.method = "dot";
+/// const DeformResult r = deform(mesh.vertices, mesh.elements, h, o);   // r.positions, r.to_json()
+/// ```
+///
+/// * **Energies** (`EnergyKind`): symmetric Dirichlet, ARAP, and the barrier neo-Hookean, all
+///   from problems/isotropic. Every one is evaluated as Ψ = +∞ for det F ≤ 0, so the library's
+///   line search, clamped to the largest non-inverting step (the quadratic bound for triangles,
+///   the cubic for tets, isotropic/max_step.hpp), keeps every element positively oriented at
+///   every iterate. (For ARAP, which is finite for inverted elements, this is a constraint, not
+///   a barrier.)
+/// * **Injective start / increments.** The solve starts from the rest shape with the handles
+///   moved to fraction s of the way to their targets. s = 1 is tried first; if moving the
+///   handles that far (with the free vertices where the previous solve left them) inverts an
+///   element, the increment is halved until it does not (at most `max_halvings` times), that
+///   state is solved to `increment_tolerance`, and the next increment starts from there with
+///   the same length (twice that length when this one needed no halving). The last one (s = 1) is solved to `tolerance`. `DeformResult::increments`
+///   counts the solves (1 = the handles went straight to their targets).
+/// * **Stopping** (every method alike): DOT's characteristic norm with h = 1 (distortion
+///   reference §e), ‖∇E_free‖₂ ≤ tol · ‖∂²Ψ/∂F²(I)‖_F · ‖ℓ‖₂ · √((n − n_handles)/n), ℓ_v the
+///   total measure of the facets opposite v in its elements.
+/// * **Methods**: every name of `MethodRegistry::with_defaults()` (dot, pn, lbfgs, lbfgs-h,
+///   lbfgs-hi, lbfgs-jh, lbfgs-pd, gsdd, and aqp where the library has it). `lbfgs-pd` (and aqp)
+///   get the per-coordinate rest Laplacian times the energy's rest stiffness κ (SD 8, ARAP 2,
+///   neo-Hookean 2μ + λ), with 1 on the diagonal of handle vertices.
+///
+/// Nothing here prints. Deterministic for a given input and thread count.
+
+#include "dd_opt/deform/handles.hpp"
+#include "dd_opt/solvers/summary.hpp"
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace dd_opt::deform {
+
+enum class EnergyKind { kSymmetricDirichlet, kArap, kNeoHookean };
+
+/// Accepted names: "sd" / "symmetric-dirichlet", "arap", "nh" / "neo-hookean".
+std::optional<EnergyKind> parse_energy(std::string_view name);
+std::string_view to_string(EnergyKind kind);
+/// The canonical names ("sd", "arap", "neo-hookean").
+std::span<const std::string_view> energy_names();
+/// The methods `deform` accepts (the default registry's names, sorted).
+std::vector<std::string> method_names();
+
+/// Progress of one solve, for a caller that wants to report it.
+struct IncrementReport {
+  int increment = 0;     ///< 1-based
+  double fraction = 0;   ///< s, the handles' fraction of the way to their targets
+  int halvings = 0;      ///< how often this increment's length was halved before it started injective
+  const SolverSummary* summary = nullptr;
+};
+
+struct DeformOptions {
+  EnergyKind energy = EnergyKind::kSymmetricDirichlet;
+  std::string method = "dot";
+  double tolerance = 1e-3;            ///< CN tolerance of the final solve
+  double increment_tolerance = 1e-2;  ///< CN tolerance of intermediate increments (≥ tolerance)
+  int max_iterations = 20000;         ///< per solve
+  int max_halvings = 20;              ///< increments are never shorter than 2^-max_halvings
+  int subdomains = 4;                 ///< dot, lbfgs-jh, gsdd
+  int history = 5;                    ///< L-BFGS memory
+  double mu = 1.0, lambda = 1.0;      ///< neo-Hookean Lamé parameters
+  /// Called after every iteration of every solve with the number of inverted elements
+  /// (det ≤ 0) at that iterate; return false to abort.
+  std::function<bool(int increment, const IterationRecord&, Index flipped)> on_iteration;
+  /// Called after every solve.
+  std::function<void(const IncrementReport&)> on_increment;
+
+  bool validate(std::string* error) const;
+};
+
+struct DeformResult {
+  Eigen::MatrixXd positions;        ///< n × d
+  double energy = 0.0;              ///< Σ Aₑ Ψ(Fₑ) at `positions`
+  double energy_per_measure = 0.0;  ///< energy / total rest measure (SD: 4 in 2D, 6 in 3D at best)
+  double rest_measure = 0.0;
+  Index flipped = 0;                ///< inverted elements at `positions`
+  Index max_flipped = 0;            ///< the most inverted elements at any iterate of any solve
+  int iterations = 0;               ///< over all increments
+  int increments = 0;
+  bool converged = false;           ///< the final solve met the CN target
+  double gradient_norm = 0.0;       ///< of the final solve
+  double cn_target = 0.0;           ///< the final solve's ‖g‖ target
+  double time_s = 0.0;              ///< wall time of setup and all solves
+  std::string method, energy_name, termination;
+  std::vector<SolverSummary> solves;  ///< one per increment (records dropped)
+  std::vector<double> fractions;      ///< s of each increment
+
+  nlohmann::json to_json() const;
+};
+
+/// Solves the problem. `rest` is n × d (d = 2: triangles, `elements` m × 3; d = 3: tets, m × 4),
+/// every element positively oriented.
+/// @throws DeformError for bad handles or options, an unknown method or energy, a rest mesh with
+///         an inverted or degenerate element, or when no injective increment is found.
+DeformResult deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, const Handles& handles,
+                    const DeformOptions& options);
+
+/// Elements with det[x₁ − x₀, …] ≤ 0 at positions `x` (n × d).
+Index count_flipped(const Eigen::MatrixXd& x, const Eigen::MatrixXi& elements);
+
+/// A box [0, nx·h] × [0, ny·h] × [0, nz·h] of nx·ny·nz cubes, each split into 6 positively
+/// oriented tets along its main diagonal (a conforming mesh). @throws DeformError unless all
+/// counts ≥ 1 and h > 0.
+void box_tet_mesh(int nx, int ny, int nz, double h, Eigen::MatrixXd& vertices, Eigen::MatrixXi& tets);
+
+}  // namespace dd_opt::deform

@@ -1,0 +1,209 @@
+#pragma once
+// Internal: the dimension-templated solve behind deform(), instantiated once per dimension
+// (deform2d.cpp, deform3d.cpp) so the two heavy instantiations compile in parallel.
+
+#include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/decomposition/partitioner.hpp"
+#include "dd_opt/deform/deform.hpp"
+#include "dd_opt/elastodynamics/simulation.hpp"
+#include "dd_opt/isotropic/distortion_models.hpp"
+#include "dd_opt/isotropic/elasticity_models.hpp"
+#include "dd_opt/isotropic/laplacian.hpp"
+#include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/solvers/registry.hpp"
+#include "dd_opt/stopping/characteristic_norm.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace dd_opt::deform::detail {
+
+/// The deformation energies behind one model type, chosen at run time, so that each dimension
+/// instantiates the objective and the whole method registry once instead of once per energy.
+/// Always a barrier model (Ψ = +∞ for det F ≤ 0): the line search then clamps every step to the
+/// largest non-inverting one, for ARAP too.
+struct DeformModel {
+  static constexpr bool kNeedsPositiveDeterminant = true;
+  EnergyKind kind = EnergyKind::kSymmetricDirichlet;
+  isotropic::NeoHookean nh;
+
+#define DD_OPT_DEFORM_DISPATCH(call)                                                         \
+  switch (kind) {                                                                            \
+    case EnergyKind::kSymmetricDirichlet: return isotropic::SymmetricDirichlet{}.call;       \
+    case EnergyKind::kArap: return isotropic::Arap{}.call;                                   \
+    case EnergyKind::kNeoHookean: break;                                                     \
+  }                                                                                          \
+  return nh.call;
+
+  template <int d>
+  double psi(const isotropic::Vec<d>& s) const {
+    DD_OPT_DEFORM_DISPATCH(template psi<d>(s))
+  }
+  template <int d>
+  isotropic::Vec<d> dpsi(const isotropic::Vec<d>& s) const {
+    DD_OPT_DEFORM_DISPATCH(template dpsi<d>(s))
+  }
+  template <int d>
+  isotropic::Mat<d> d2psi(const isotropic::Vec<d>& s) const {
+    DD_OPT_DEFORM_DISPATCH(template d2psi<d>(s))
+  }
+  template <int d>
+  double flip_eigenvalue(int i, int j, const isotropic::Vec<d>& s) const {
+    DD_OPT_DEFORM_DISPATCH(template flip_eigenvalue<d>(i, j, s))
+  }
+  template <int d>
+  double twist_eigenvalue(int i, int j, const isotropic::Vec<d>& s) const {
+    DD_OPT_DEFORM_DISPATCH(template twist_eigenvalue<d>(i, j, s))
+  }
+#undef DD_OPT_DEFORM_DISPATCH
+
+  /// κ of the lbfgs-pd / AQP proxy κ·L: the largest rest eigenvalue of a non-rotational mode
+  /// for SD (8) and ARAP (2), and 2μ + λ (as elastodynamics' L-BFGS-PD) for neo-Hookean.
+  double proxy_stiffness() const {
+    switch (kind) {
+      case EnergyKind::kSymmetricDirichlet: return 8.0;
+      case EnergyKind::kArap: return 2.0;
+      case EnergyKind::kNeoHookean: break;
+    }
+    return 2.0 * nh.mu + nh.lambda;
+  }
+};
+
+template <int d>
+Index count_flipped_dofs(const Eigen::VectorXd& x, const Eigen::MatrixXi& elements) {
+  Index flipped = 0;
+  for (Eigen::Index e = 0; e < elements.rows(); ++e) {
+    Eigen::Matrix<double, d, d> D;
+    for (int k = 0; k < d; ++k)
+      D.col(k) = x.segment<d>(elements(e, k + 1) * d) - x.segment<d>(elements(e, 0) * d);
+    if (!(D.determinant() > 0.0)) ++flipped;
+  }
+  return flipped;
+}
+
+template <int d>
+DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, const Handles& handles,
+                          const DeformOptions& options) {
+  using Energy = isotropic::SimplexEnergy<DeformModel, d>;
+  using Objective = ElementObjective<Energy>;
+  const auto start = std::chrono::steady_clock::now();
+  const Index n = static_cast<Index>(rest.rows());
+
+  DeformModel model;
+  model.kind = options.energy;
+  if (options.energy == EnergyKind::kNeoHookean) model.nh = isotropic::NeoHookean(options.mu, options.lambda);
+  Objective objective(n, Energy(rest, elements, model));
+  std::vector<std::uint8_t> mask(static_cast<size_t>(n) * d, 0);
+  std::vector<char> node_fixed(static_cast<size_t>(n), 0);
+  for (Index v : handles.vertices) {
+    node_fixed[v] = 1;
+    for (int k = 0; k < d; ++k) mask[static_cast<size_t>(v) * d + k] = 1;
+  }
+  objective.set_fixed_dofs(mask);
+
+  CharacteristicNormInputs cn;
+  cn.tolerance = options.tolerance;
+  cn.tangent_frobenius_sq = isotropic::rest_tangent_frobenius_sq<d>(model);
+  cn.l_norm_sq = elastodynamics::opposite_facet_norm_sq(rest, elements);
+  cn.num_nodes = n;
+  cn.num_fixed_nodes = handles.size();
+  cn.time_step = 1.0;
+  const double final_target = characteristic_norm_target(cn);
+  cn.tolerance = options.increment_tolerance;
+  const double increment_target = characteristic_norm_target(cn);
+
+  DeformResult result;
+  int increment = 0;
+  bool aborted = false;
+  MethodContext<Objective> context;
+  context.objective = &objective;
+  context.options.history = options.history;
+  context.options.keep_records = false;
+  context.options.callback = [&](const IterationRecord& rec, const Vector& x) {
+    const Index flipped = count_flipped_dofs<d>(x, elements);
+    result.max_flipped = std::max(result.max_flipped, flipped);
+    if (options.on_iteration && !options.on_iteration(increment, rec, flipped)) {
+      aborted = true;
+      return CallbackResult::kAbort;
+    }
+    return CallbackResult::kContinue;
+  };
+  context.incidence = incidence_of(objective.template term<0>(), n);
+  context.parts = PartCount{options.subdomains, 0};
+  SparseMatrix proxy = isotropic::rest_laplacian(objective.template term<0>(), n, &node_fixed);
+  proxy *= model.proxy_stiffness();
+  for (Index v = 0; v < n; ++v)
+    if (node_fixed[v]) proxy.coeffRef(v, v) = 1.0;
+  context.constant_matrix = std::move(proxy);
+  context.constant_matrix_components = d;
+  const auto registry = MethodRegistry<Objective>::with_defaults();
+  if (!registry.contains(options.method)) {
+    std::string known;
+    for (const auto& m : registry.names()) known += (known.empty() ? "" : ", ") + m;
+    throw DeformError("unknown method \"" + options.method + "\" (known: " + known + ")");
+  }
+  auto method = registry.create(options.method, context);
+
+  // Increments: see deform.hpp.
+  Eigen::VectorXd x(static_cast<Eigen::Index>(n) * d);
+  for (Index v = 0; v < n; ++v) x.segment<d>(v * d) = rest.row(v).transpose();
+  auto place_handles = [&](Eigen::VectorXd& y, double s) {
+    for (Index k = 0; k < handles.size(); ++k) {
+      const Index v = handles.vertices[static_cast<size_t>(k)];
+      for (int c = 0; c < d; ++c) y[v * d + c] = rest(v, c) + s * (handles.targets(k, c) - rest(v, c));
+    }
+  };
+  double s = 0.0, length = 1.0;
+  SolverSummary last;
+  while (s < 1.0 && !aborted) {
+    int halvings = 0;
+    Eigen::VectorXd trial = x;
+    double s_next = 0.0;
+    for (;;) {
+      s_next = std::min(1.0, s + length);
+      trial = x;
+      place_handles(trial, s_next);
+      if (count_flipped_dofs<d>(trial, elements) == 0) break;
+      if (length * 0.5 < std::ldexp(1.0, -options.max_halvings))
+        throw DeformError("cannot move the handles without inverting elements: from " + std::to_string(s) +
+                          " of the way, an increment of " + std::to_string(length) + " still inverts elements");
+      length *= 0.5;
+      ++halvings;
+    }
+    ++increment;
+    StoppingCriteria stopping;
+    stopping.gradient_tolerance = s_next >= 1.0 ? final_target : increment_target;
+    stopping.max_iterations = options.max_iterations;
+    stopping.min_iterations = 0;
+    method->set_stopping(stopping);
+    last = method->solve(trial);
+    if (!last.usable()) throw DeformError("method \"" + options.method + "\": " + last.message);
+    x = std::move(trial);
+    s = s_next;
+    result.iterations += last.iterations;
+    result.fractions.push_back(s);
+    if (options.on_increment) options.on_increment(IncrementReport{increment, s, halvings, &last});
+    result.solves.push_back(last);
+    // An increment that needed no halving lets the next one be twice as long.
+    if (halvings == 0) length = std::min(1.0, 2.0 * length);
+  }
+
+  result.positions.resize(n, d);
+  for (Index v = 0; v < n; ++v) result.positions.row(v) = x.segment<d>(v * d).transpose();
+  result.energy = objective.value(x);
+  for (Index e = 0; e < objective.template term<0>().num_elements(); ++e)
+    result.rest_measure += objective.template term<0>().rest_volume(e);
+  result.energy_per_measure = result.energy / result.rest_measure;
+  result.flipped = count_flipped_dofs<d>(x, elements);
+  result.increments = increment;
+  result.converged = !aborted && s >= 1.0 && last.converged();
+  result.gradient_norm = last.final_gradient_norm;
+  result.cn_target = final_target;
+  result.termination = aborted ? "user_abort" : std::string(to_string(last.termination));
+  result.method = options.method;
+  result.energy_name = std::string(to_string(options.energy));
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace dd_opt::deform::detail

@@ -1,0 +1,249 @@
+// problems/deform: handle files and their errors, slab rules and presets, the injective
+// increments, the gecko benchmark (DOT vs PN, no flipped triangle at any iterate), and a 3D
+// twist of a tet bar to the CN target without an inverted tet.
+#include "dd_opt/deform/deform.hpp"
+#include "dd_opt/mesh/obj.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+using namespace dd_opt::deform;
+using dd_opt::Index;
+
+namespace {
+
+const std::string kData = DD_OPT_PROJECT_DATA_DIR;
+
+Handles parse(const std::string& text, Index n = 10, int dim = 2) {
+  std::istringstream in(text);
+  return parse_handles(in, "h.txt", n, dim);
+}
+
+std::string parse_error(const std::string& text, Index n = 10, int dim = 2) {
+  try {
+    parse(text, n, dim);
+  } catch (const DeformError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+/// nx × ny squares of side h, each split into two counter-clockwise triangles.
+void grid_2d(int nx, int ny, double h, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  V.resize((nx + 1) * (ny + 1), 2);
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) V.row(j * (nx + 1) + i) << i * h, j * h;
+  F.resize(2 * nx * ny, 3);
+  int t = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
+      F.row(t++) << a, b, d;
+      F.row(t++) << a, d, c;
+    }
+}
+
+/// Options whose iteration callback fails the test on any inverted element.
+DeformOptions checked_options(const std::string& method, Index* iterates_seen) {
+  DeformOptions o;
+  o.method = method;
+  o.on_iteration = [iterates_seen](int, const dd_opt::IterationRecord&, Index flipped) {
+    ++*iterates_seen;
+    CHECK(flipped == 0);
+    return true;
+  };
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("handle files: the gecko's 60 constraints") {
+  const auto mesh = dd_opt::mesh::read_planar_obj(kData + "/gecko.obj");
+  const Handles h = read_handles(kData + "/gecko_constraints.txt", mesh.vertices.rows(), 2);
+  CHECK(h.size() == 60);
+  CHECK(h.targets.cols() == 2);
+  CHECK(h.targets.allFinite());
+}
+
+TEST_CASE("handle files: comments, blank lines, 3D targets") {
+  const Handles h = parse("# header\n\n3 1.5 -2 0.25  # trailing\n 0 0 0 1\n", 10, 3);
+  REQUIRE(h.size() == 2);
+  CHECK(h.vertices[0] == 3);
+  CHECK(h.targets(0, 2) == 0.25);
+  CHECK(h.vertices[1] == 0);
+}
+
+TEST_CASE("handle files: clear errors naming the file and line") {
+  CHECK(parse_error("1 0 0\n12 0 0\n").find("h.txt:2: vertex index 12 is out of range") != std::string::npos);
+  CHECK(parse_error("-1 0 0\n").find("h.txt:1: vertex index -1 is out of range") != std::string::npos);
+  CHECK(parse_error("1 nan 0\n").find("h.txt:1: target coordinate nan is not finite") != std::string::npos);
+  CHECK(parse_error("1 0 inf\n").find("h.txt:1:") != std::string::npos);
+  CHECK(parse_error("1 0 0\n# c\n1 2 2\n").find("h.txt:3: vertex 1 is listed twice (first on line 1)") !=
+        std::string::npos);
+  CHECK(parse_error("1 0\n").find("h.txt:1: expected `vertex_index` and 2 target coordinates, got 2 fields") !=
+        std::string::npos);
+  CHECK(parse_error("1 0 0 0\n").find("h.txt:1: expected") != std::string::npos);
+  CHECK(parse_error("1.5 0 0\n").find("h.txt:1: vertex index \"1.5\" is not an integer") != std::string::npos);
+  CHECK(parse_error("a 0 0\n").find("is not an integer") != std::string::npos);
+  CHECK(parse_error("1 0 x\n").find("h.txt:1: target coordinate \"x\" is not a number") != std::string::npos);
+  CHECK(parse_error("# nothing\n").find("h.txt: no handle in the file") != std::string::npos);
+  CHECK_THROWS_WITH_AS(read_handles("/nonexistent/h.txt", 10, 2), doctest::Contains("cannot open"), DeformError);
+}
+
+TEST_CASE("slab rules: parsing, selection and transforms") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(10, 2, 0.1, V, F);  // 1 × 0.2
+  const SlabRule r = parse_slab_rule("x max 0.05 translate 1 2 rotate 90 scale 2", 2);
+  CHECK(r.axis == 0);
+  CHECK(r.side == SlabSide::kMax);
+  CHECK(r.translate.x() == 1.0);
+  CHECK(r.rotate_deg == 90.0);
+  CHECK(r.scale == 2.0);
+  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.05", 2), r});
+  REQUIRE(h.size() == 6);  // the first and the last column, 3 vertices each
+  for (Index k = 0; k < 3; ++k) CHECK((h.targets.row(k) - V.row(h.vertices[k])).norm() == 0.0);
+  // Last column: centroid (1, 0.1); (1, 0) → c + R(2·(0, −0.1)) + t = (1.2, 0.1) + (1, 2).
+  bool found = false;
+  for (Index k = 3; k < 6; ++k)
+    if (h.vertices[k] == 10) {
+      found = true;
+      CHECK(h.targets(k, 0) == doctest::Approx(2.2));
+      CHECK(h.targets(k, 1) == doctest::Approx(2.1));
+    }
+  CHECK(found);
+  // The y axis goes through the same selection.
+  CHECK(handles_from_rules(V, {parse_slab_rule("y max 0.1", 2)}).size() == 11);
+
+  auto error = [](const std::string& text, int dim) {
+    try {
+      parse_slab_rule(text, dim);
+    } catch (const DeformError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  CHECK(error("z min 0.1", 2).find("axis \"z\"") != std::string::npos);
+  CHECK(error("x left 0.1", 2).find("side \"left\"") != std::string::npos);
+  CHECK(error("x min 0.7", 2).find("ratio \"0.7\"") != std::string::npos);
+  CHECK(error("x min 0.1 translate 1", 2).find("translate needs a finite number") != std::string::npos);
+  CHECK(error("x min 0.1 spin 3", 2).find("unknown field \"spin\"") != std::string::npos);
+  CHECK(error("x min 0.1 scale -1", 2).find("scale must be > 0") != std::string::npos);
+  CHECK_THROWS_WITH_AS(script_rules("twist", NAN, 0.02, 2, V), doctest::Contains("needs a 3D"), DeformError);
+  CHECK_THROWS_WITH_AS(script_rules("wobble", NAN, 0.02, 2, V), doctest::Contains("known: stretch"), DeformError);
+  CHECK_THROWS_AS(script_rules("stretch", NAN, 0.6, 2, V), DeformError);
+}
+
+TEST_CASE("deform: bad handles, methods, energies and options are clear errors") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(4, 2, 0.25, V, F);
+  Handles h;
+  h.vertices = {0, 0};
+  h.targets = Eigen::MatrixXd::Zero(2, 2);
+  CHECK_THROWS_WITH_AS(deform(V, F, h, {}), doctest::Contains("vertex 0 is a handle twice"), DeformError);
+  h.vertices = {0, 99};
+  CHECK_THROWS_WITH_AS(deform(V, F, h, {}), doctest::Contains("refers to vertex 99"), DeformError);
+  h.vertices = {0, 1};
+  h.targets(1, 1) = NAN;
+  CHECK_THROWS_WITH_AS(deform(V, F, h, {}), doctest::Contains("not finite"), DeformError);
+  h.targets(1, 1) = 0.0;
+  DeformOptions o;
+  o.method = "newton";
+  CHECK_THROWS_WITH_AS(deform(V, F, h, o), doctest::Contains("unknown method \"newton\" (known:"), DeformError);
+  o = {};
+  o.tolerance = -1;
+  CHECK_THROWS_WITH_AS(deform(V, F, h, o), doctest::Contains("tolerance"), DeformError);
+  CHECK(!parse_energy("dirichlet"));
+  CHECK(parse_energy("neo-hookean") == EnergyKind::kNeoHookean);
+}
+
+TEST_CASE("increments: a handle rotation that inverts its neighbours when applied at once") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(16, 2, 1.0 / 16, V, F);
+  // The right column turned by 150 degrees about its centre at once folds the last column of
+  // triangles over; moving it in increments keeps every triangle positive.
+  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+  Eigen::MatrixXd direct = V;
+  for (Index k = 0; k < h.size(); ++k) direct.row(h.vertices[k]) = h.targets.row(k);
+  REQUIRE(count_flipped(direct, F) > 0);
+  for (EnergyKind energy : {EnergyKind::kSymmetricDirichlet, EnergyKind::kArap, EnergyKind::kNeoHookean}) {
+    CAPTURE(to_string(energy));
+    Index iterates = 0;
+    DeformOptions o = checked_options("pn", &iterates);
+    o.energy = energy;
+    const DeformResult r = deform(V, F, h, o);
+    INFO(r.to_json().dump(1));
+    CHECK(r.converged);
+    CHECK(r.increments > 1);
+    CHECK(r.flipped == 0);
+    CHECK(r.max_flipped == 0);
+    CHECK(iterates > 0);
+    CHECK(r.fractions.back() == 1.0);
+    for (Index k = 0; k < h.size(); ++k) CHECK((r.positions.row(h.vertices[k]) - h.targets.row(k)).norm() == 0.0);
+  }
+}
+
+TEST_CASE("gecko with its 60 constraints: DOT and PN converge with no flipped triangle at any iterate") {
+  const auto mesh = dd_opt::mesh::read_planar_obj(kData + "/gecko.obj");
+  const Handles h = read_handles(kData + "/gecko_constraints.txt", mesh.vertices.rows(), 2);
+  double energies[2];
+  int k = 0;
+  for (const char* method : {"dot", "pn"}) {
+    CAPTURE(method);
+    Index iterates = 0;
+    const DeformResult r = deform(mesh.vertices, mesh.elements, h, checked_options(method, &iterates));
+    INFO(r.to_json().dump(1));
+    CHECK(r.converged);
+    CHECK(r.gradient_norm <= r.cn_target);
+    CHECK(r.flipped == 0);
+    CHECK(r.max_flipped == 0);
+    CHECK(iterates == r.iterations);
+    CHECK(r.energy_per_measure > 4.0);  // SD's minimum is 4 per unit area, reached only by rigid maps
+    energies[k++] = r.energy;
+  }
+  CHECK(std::abs(energies[0] - energies[1]) <= 1e-3 * energies[1]);
+}
+
+TEST_CASE("3D: box tet mesh is conforming and positively oriented") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  box_tet_mesh(3, 2, 2, 0.5, V, T);
+  CHECK(V.rows() == 4 * 3 * 3);
+  CHECK(T.rows() == 3 * 2 * 2 * 6);
+  CHECK(count_flipped(V, T) == 0);
+  double volume = 0;
+  for (Eigen::Index e = 0; e < T.rows(); ++e) {
+    Eigen::Matrix3d D;
+    for (int c = 0; c < 3; ++c) D.col(c) = (V.row(T(e, c + 1)) - V.row(T(e, 0))).transpose();
+    volume += D.determinant() / 6;
+  }
+  CHECK(volume == doctest::Approx(1.5 * 1.0 * 1.0));
+}
+
+TEST_CASE("3D bar twist: DOT reaches the CN target without an inverted tet") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  box_tet_mesh(12, 3, 3, 1.0 / 3, V, T);  // 4 × 1 × 1
+  const Handles h = handles_from_rules(V, script_rules("twist", 180.0, 0.02, 3, V));
+  CHECK(h.size() == 32);
+  for (EnergyKind energy : {EnergyKind::kSymmetricDirichlet, EnergyKind::kNeoHookean}) {
+    CAPTURE(to_string(energy));
+    Index iterates = 0;
+    DeformOptions o = checked_options("dot", &iterates);
+    o.energy = energy;
+    const DeformResult r = deform(V, T, h, o);
+    INFO(r.to_json().dump(1));
+    CHECK(r.converged);
+    CHECK(r.gradient_norm <= r.cn_target);
+    CHECK(r.flipped == 0);
+    CHECK(r.max_flipped == 0);
+    CHECK(iterates > 0);
+    // The ends really are turned half a turn relative to each other: a corner of the right end.
+    for (Index k = 0; k < h.size(); ++k) CHECK((r.positions.row(h.vertices[k]) - h.targets.row(k)).norm() == 0.0);
+  }
+}
