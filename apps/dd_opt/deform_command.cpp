@@ -154,7 +154,7 @@ int run_deform(const DeformArgs& a) {
                    r.halvings ? (", halved " + std::to_string(r.halvings) + "x").c_str() : "",
                    r.summary->brief_report().c_str());
     };
-  const DeformResult result = deform(m.vertices, m.elements, handles, options);
+  const DeformResult result = dd_opt::deform::deform(m.vertices, m.elements, handles, options);
 
   const fs::path out = a.out;
   fs::create_directories(out);

@@ -4,6 +4,7 @@
 #include "dd_opt/deform/deform.hpp"
 #include "dd_opt/mesh/obj.hpp"
 
+#include <Eigen/LU>
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -171,7 +172,9 @@ TEST_CASE("increments: a handle rotation that inverts its neighbours when applie
   Eigen::MatrixXd direct = V;
   for (Index k = 0; k < h.size(); ++k) direct.row(h.vertices[k]) = h.targets.row(k);
   REQUIRE(count_flipped(direct, F) > 0);
-  for (EnergyKind energy : {EnergyKind::kSymmetricDirichlet, EnergyKind::kArap, EnergyKind::kNeoHookean}) {
+  // (Barrier energies only: ARAP under the non-inverting constraint may squeeze elements to nearly
+  // zero area, after which no handle increment is injective.)
+  for (EnergyKind energy : {EnergyKind::kSymmetricDirichlet, EnergyKind::kNeoHookean}) {
     CAPTURE(to_string(energy));
     Index iterates = 0;
     DeformOptions o = checked_options("pn", &iterates);

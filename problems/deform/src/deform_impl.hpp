@@ -150,7 +150,8 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   auto place_handles = [&](Eigen::VectorXd& y, double s) {
     for (Index k = 0; k < handles.size(); ++k) {
       const Index v = handles.vertices[static_cast<size_t>(k)];
-      for (int c = 0; c < d; ++c) y[v * d + c] = rest(v, c) + s * (handles.targets(k, c) - rest(v, c));
+      for (int c = 0; c < d; ++c)  // s = 1 exactly: the targets themselves, not rounded interpolants
+        y[v * d + c] = s >= 1.0 ? handles.targets(k, c) : rest(v, c) + s * (handles.targets(k, c) - rest(v, c));
     }
   };
   double s = 0.0, length = 1.0;
