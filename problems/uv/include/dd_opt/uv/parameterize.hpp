@@ -1,0 +1,99 @@
+#pragma once
+/// @file
+/// UV parameterization of a disk-topology surface: distortion energy minimized from a harmonic
+/// start with a method from the registry, no face ever flipped.
+///
+/// ```cpp
+/// dd_opt::mesh::SurfaceMesh m = dd_opt::mesh::read_surface("cat.obj");
+/// dd_opt::uv::UvOptions o;                      // symmetric Dirichlet, DOT, CN 1e-3
+/// dd_opt::uv::UvResult r = dd_opt::uv::parameterize(m, o, "cat.obj");
+/// // r.uv (n × 2), r.energy_normalized (≥ 4 for symmetric Dirichlet), r.summary
+/// ```
+///
+/// **Problem.** E(u) = Σ_t A_t ψ(J_t), J_t = D_s(u) D_m,t⁻¹ with D_m,t the face's own 2D rest
+/// frame (`rest_frames`) and A_t its area. ψ is an isotropic distortion model of
+/// `problems/isotropic` with its analytic PSD-projected Hessian. Every model is evaluated as a
+/// barrier here (ψ = +∞ where det J ≤ 0, ARAP included), and the line search of every method is
+/// clamped to the largest non-inverting step, so no iterate has a flipped face.
+///
+/// **Rigid motions** are removed by a slice: the start is rotated so that the first edge of the
+/// first face is horizontal, then that edge's first vertex is pinned (both coordinates) and its
+/// second vertex's v coordinate is pinned. Every rigid motion class of maps meets this slice,
+/// so the minimum over the slice is the unconstrained minimum; the Hessian is non-singular on it.
+///
+/// **Stopping** (characteristic norm, distortion-reference §e, the BCQN form): stop when
+/// ‖∇_free E‖₂ ≤ ε · κ · ‖ℓ‖₂, with ℓ_v the perimeter of v's one-ring on the 3D surface and κ the
+/// spectral norm of ψ's σ-Hessian at σ = 1 (8 for symmetric Dirichlet). The same test for every
+/// method.
+///
+/// **Methods** are those of `MethodRegistry::with_defaults()` (pn, lbfgs, lbfgs-pd, lbfgs-h,
+/// dot, ...). The problem supplies the constant matrix κ·L (L the cotan Laplacian of the rest
+/// frames), with the pinned vertices' rows identity-scaled, for `lbfgs-pd` (Laplacian-initialized
+/// L-BFGS) and for other methods that use `MethodContext::constant_matrix`.
+
+#include <dd_opt/core/types.hpp>
+#include <dd_opt/mesh/mesh.hpp>
+#include <dd_opt/solvers/summary.hpp>
+#include <dd_opt/uv/disk.hpp>
+#include <dd_opt/uv/initial_map.hpp>
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace dd_opt::uv {
+
+enum class Energy { kSymmetricDirichlet, kArap, kMips, kAmips, kConformal };
+
+/// Names accepted by `parse_energy`: "symmetric-dirichlet" (alias "sd"), "arap", "mips",
+/// "amips", "conformal".
+std::vector<std::string> energy_names();
+/// @throws std::invalid_argument naming the unknown name and the known ones.
+Energy parse_energy(const std::string& name);
+std::string to_string(Energy e);
+
+/// Methods `parameterize` accepts (the registry's names).
+std::vector<std::string> method_names();
+
+struct UvOptions {
+  Energy energy = Energy::kSymmetricDirichlet;
+  std::string method = "dot";
+  double tolerance = 1e-3;   ///< ε of the CN test, > 0
+  int max_iterations = 20000;
+  int subdomains = 0;        ///< DOT / lbfgs-jh parts; 0: about one per 2,000 vertices, at least 2
+  int history = 5;           ///< L-BFGS pairs
+  InitialWeights initial = InitialWeights::kCotan;  ///< kUniform skips the cotan attempt
+  /// Called after every iteration with its record and the current UV map (n × 2); solvers never
+  /// print, so this is where a caller watches progress. May be empty.
+  std::function<void(const IterationRecord&, const Eigen::MatrixXd& uv)> on_iteration;
+
+  /// @return false with `*error` naming the offending field.
+  bool validate(std::string* error) const;
+};
+
+struct UvResult {
+  Eigen::MatrixXd uv;           ///< n × 2, one UV per input vertex
+  SolverSummary summary;        ///< the solve; energies un-normalized (Σ A_t ψ)
+  double energy = 0.0;          ///< final Σ A_t ψ
+  double energy_normalized = 0.0;  ///< energy / Σ A_t (4 is the minimum of symmetric Dirichlet)
+  double initial_energy_normalized = 0.0;
+  double total_area = 0.0;
+  double sigma_min = 0.0, sigma_max = 0.0;  ///< extreme singular values of J over the faces
+  Index flipped = 0;            ///< faces with non-positive UV area in the result
+  Index max_flipped_iterate = 0;   ///< largest count of flipped faces over all iterates
+  InitialWeights initial = InitialWeights::kCotan;
+  Index cotan_flipped = 0;      ///< faces the cotan start flipped (then Tutte was used)
+  double gradient_target = 0.0; ///< the CN target on ‖∇E‖₂
+  int subdomains = 0;           ///< parts used by a decomposed method (0 otherwise)
+  double setup_time_s = 0.0;    ///< checks, frames, initial map, method set-up
+  double solve_time_s = 0.0;
+};
+
+/// Parameterizes `mesh` (checked with `check_disk`; `name` is used in error messages).
+/// @throws TopologyError for a non-disk, std::invalid_argument for invalid options or an unknown
+///         method, std::runtime_error if the initial map fails.
+UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, const std::string& name = "<surface>");
+
+}  // namespace dd_opt::uv

@@ -1,0 +1,244 @@
+#include "dd_opt/uv/parameterize.hpp"
+
+#include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/decomposition/partitioner.hpp"
+#include "dd_opt/isotropic/distortion_models.hpp"
+#include "dd_opt/isotropic/laplacian.hpp"
+#include "dd_opt/isotropic/signed_svd.hpp"
+#include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/solvers/registry.hpp"
+#include "dd_opt/stopping/characteristic_norm.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace dd_opt::uv {
+
+namespace {
+
+using isotropic::Mat;
+using isotropic::Vec;
+
+/// The distortion models of problems/isotropic behind one runtime switch, so one objective type
+/// (and one instantiation of every solver) serves all energies. Every model is a barrier here:
+/// ARAP itself is finite on inverted faces, but a UV map must not flip, so ψ = +∞ for det J ≤ 0
+/// and the line search is clamped to the largest non-inverting step for ARAP too.
+struct UvModel {
+  static constexpr bool kNeedsPositiveDeterminant = true;
+  Energy kind = Energy::kSymmetricDirichlet;
+
+  template <class F>
+  decltype(auto) visit(F&& f) const {
+    switch (kind) {
+      case Energy::kArap: return f(isotropic::Arap{});
+      case Energy::kMips: return f(isotropic::Mips{});
+      case Energy::kAmips: return f(isotropic::Amips{});
+      case Energy::kConformal: return f(isotropic::Conformal{});
+      case Energy::kSymmetricDirichlet: break;
+    }
+    return f(isotropic::SymmetricDirichlet{});
+  }
+  template <int d>
+    requires(d == 2)
+  double psi(const Vec<d>& s) const {
+    return visit([&](const auto& m) { return m.template psi<d>(s); });
+  }
+  template <int d>
+    requires(d == 2)
+  Vec<d> dpsi(const Vec<d>& s) const {
+    return visit([&](const auto& m) -> Vec<d> { return m.template dpsi<d>(s); });
+  }
+  template <int d>
+    requires(d == 2)
+  Mat<d> d2psi(const Vec<d>& s) const {
+    return visit([&](const auto& m) -> Mat<d> { return m.template d2psi<d>(s); });
+  }
+  template <int d>
+    requires(d == 2)
+  double flip_eigenvalue(int i, int j, const Vec<d>& s) const {
+    return visit([&](const auto& m) { return m.template flip_eigenvalue<d>(i, j, s); });
+  }
+  template <int d>
+    requires(d == 2)
+  double twist_eigenvalue(int i, int j, const Vec<d>& s) const {
+    return visit([&](const auto& m) { return m.template twist_eigenvalue<d>(i, j, s); });
+  }
+};
+
+using Distortion = isotropic::SimplexEnergy<UvModel, 2>;
+using Objective = ElementObjective<Distortion>;
+
+/// κ of the CN test: the spectral norm of ψ's σ-Hessian at σ = 1.
+double rest_stiffness(const UvModel& model) {
+  const Mat<2> S = model.d2psi<2>(Vec<2>::Ones());
+  return Eigen::SelfAdjointEigenSolver<Mat<2>>(S, Eigen::EigenvaluesOnly).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+/// ‖ℓ‖₂², ℓ_v = Σ over faces at v of the length of the edge opposite v (on the 3D surface).
+double one_ring_perimeter_norm_sq(const mesh::SurfaceMesh& mesh) {
+  Eigen::VectorXd l = Eigen::VectorXd::Zero(mesh.vertices.rows());
+  for (Eigen::Index t = 0; t < mesh.faces.rows(); ++t)
+    for (int a = 0; a < 3; ++a)
+      l[mesh.faces(t, a)] += (mesh.vertices.row(mesh.faces(t, (a + 1) % 3)) - mesh.vertices.row(mesh.faces(t, (a + 2) % 3))).norm();
+  return l.squaredNorm();
+}
+
+Eigen::MatrixXd as_uv(const Vector& x) {
+  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>(x.data(), x.size() / 2, 2);
+}
+
+}  // namespace
+
+std::vector<std::string> energy_names() { return {"symmetric-dirichlet", "sd", "arap", "mips", "amips", "conformal"}; }
+
+Energy parse_energy(const std::string& name) {
+  if (name == "symmetric-dirichlet" || name == "sd") return Energy::kSymmetricDirichlet;
+  if (name == "arap") return Energy::kArap;
+  if (name == "mips") return Energy::kMips;
+  if (name == "amips") return Energy::kAmips;
+  if (name == "conformal") return Energy::kConformal;
+  throw std::invalid_argument("unknown energy \"" + name +
+                              "\" (known: symmetric-dirichlet (sd), arap, mips, amips, conformal)");
+}
+
+std::string to_string(Energy e) {
+  switch (e) {
+    case Energy::kSymmetricDirichlet: return "symmetric-dirichlet";
+    case Energy::kArap: return "arap";
+    case Energy::kMips: return "mips";
+    case Energy::kAmips: return "amips";
+    case Energy::kConformal: return "conformal";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> method_names() { return MethodRegistry<Objective>::with_defaults().names(); }
+
+bool UvOptions::validate(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance)) return fail("tolerance must be finite and > 0");
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (subdomains < 0) return fail("subdomains must be >= 0");
+  if (history < 1) return fail("history must be >= 1");
+  if (method.empty()) return fail("method must not be empty");
+  return true;
+}
+
+UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, const std::string& name) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.validate(&error)) throw std::invalid_argument("uv options: " + error);
+  const auto registry = MethodRegistry<Objective>::with_defaults();
+  if (!registry.contains(options.method)) registry.create(options.method, {});  // throws, naming the known ones
+
+  const DiskInfo disk = check_disk(mesh, name);
+  const Index n = disk.num_vertices;
+  const Eigen::MatrixXi& F = mesh.faces;
+  InitialMap start = harmonic_initial_map(mesh, disk.boundary, options.initial);
+
+  std::vector<double> areas;
+  const std::vector<Eigen::Matrix2d> frames = rest_frames(mesh, areas);
+  std::vector<Distortion::Simplex> simplices(static_cast<size_t>(F.rows()));
+  for (Eigen::Index t = 0; t < F.rows(); ++t) simplices[t] = {F(t, 0), F(t, 1), F(t, 2)};
+  const UvModel model{options.energy};
+  Objective objective(n, Distortion(std::move(simplices), frames, areas, model));
+
+  // Rigid motions: pin vertex a, and the v coordinate of b after rotating the start so that the
+  // edge a → b is horizontal (see the header).
+  const Index a = F(0, 0), b = F(0, 1);
+  {
+    const Eigen::RowVector2d e = start.uv.row(b) - start.uv.row(a);
+    const double c = e.x() / e.norm(), s = e.y() / e.norm();
+    Eigen::Matrix2d R;
+    R << c, s, -s, c;  // rotates e onto +x
+    const Eigen::RowVector2d origin = start.uv.row(a);
+    for (Index v = 0; v < n; ++v) start.uv.row(v) = (R * (start.uv.row(v) - origin).transpose()).transpose() + origin;
+  }
+  std::vector<std::uint8_t> fixed(static_cast<size_t>(2 * n), 0);
+  fixed[2 * a] = fixed[2 * a + 1] = 1;
+  fixed[2 * b + 1] = 1;
+  objective.set_fixed_dofs(fixed);
+
+  // CN target.
+  const double kappa = rest_stiffness(model);
+  const double target = options.tolerance * kappa * std::sqrt(one_ring_perimeter_norm_sq(mesh));
+
+  UvResult result;
+  result.total_area = 0.0;
+  for (double ar : areas) result.total_area += ar;
+  result.initial = start.weights;
+  result.cotan_flipped = start.cotan_flipped;
+  result.gradient_target = target;
+
+  MethodContext<Objective> context;
+  context.objective = &objective;
+  context.options.stopping.gradient_tolerance = target;
+  context.options.stopping.max_iterations = options.max_iterations;
+  context.options.stopping.min_iterations = 0;
+  context.options.history = options.history;
+  context.options.keep_records = true;
+  Index max_flipped = 0;
+  context.options.callback = [&](const IterationRecord& r, const Vector& x) {
+    const Eigen::MatrixXd uv = as_uv(x);
+    max_flipped = std::max(max_flipped, count_flipped(F, uv));
+    if (options.on_iteration) options.on_iteration(r, uv);
+    return CallbackResult::kContinue;
+  };
+  context.incidence = incidence_of(objective.term<0>(), n);
+  const Index parts = options.subdomains > 0 ? options.subdomains : std::max<Index>(2, n / 2000);
+  context.parts = PartCount{parts, 0};
+  // κ·L, the rest Hessian of the energy up to its twist modes, per coordinate. Vertex b is only
+  // half pinned; its row is decoupled (scaled identity) so the operator never moves b's pinned v.
+  {
+    std::vector<char> node_fixed(static_cast<size_t>(n), 0);
+    node_fixed[a] = node_fixed[b] = 1;
+    SparseMatrix L = isotropic::rest_laplacian(objective.term<0>(), n, &node_fixed);
+    L *= kappa;
+    double mean_diagonal = 0.0;
+    for (Index v = 0; v < n; ++v) mean_diagonal += L.coeff(v, v);
+    mean_diagonal /= std::max<Index>(1, n - 2);
+    L.coeffRef(a, a) = mean_diagonal;
+    L.coeffRef(b, b) = mean_diagonal;
+    context.constant_matrix = std::move(L);
+    context.constant_matrix_components = 2;
+  }
+  auto method = registry.create(options.method, context);
+  if (method->decomposition()) result.subdomains = static_cast<int>(parts);
+
+  Vector x(2 * n);
+  for (Index v = 0; v < n; ++v) {
+    x[2 * v] = start.uv(v, 0);
+    x[2 * v + 1] = start.uv(v, 1);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  result.setup_time_s = std::chrono::duration<double>(t1 - t0).count();
+  result.summary = method->solve(x);
+  result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+
+  result.uv = as_uv(x);
+  result.energy = result.summary.final_energy;
+  result.energy_normalized = result.energy / result.total_area;
+  result.initial_energy_normalized = result.summary.initial_energy / result.total_area;
+  result.flipped = count_flipped(F, result.uv);
+  result.max_flipped_iterate = std::max(max_flipped, result.flipped);
+  const Distortion& energy = objective.term<0>();
+  double smin = std::numeric_limits<double>::infinity(), smax = 0.0;
+  for (Index t = 0; t < energy.num_elements(); ++t) {
+    const Vec<2> s = isotropic::signed_singular_values(energy.deformation_gradient(t, gather_element(energy, t, x)));
+    smin = std::min({smin, s[0], s[1]});
+    smax = std::max({smax, s[0], s[1]});
+  }
+  result.sigma_min = smin;
+  result.sigma_max = smax;
+  return result;
+}
+
+}  // namespace dd_opt::uv
