@@ -1,8 +1,8 @@
 # The dd_opt command-line tool.
 find_package(CLI11 REQUIRED)
-add_executable(dd_opt_cli dd_opt/main.cpp dd_opt/simulate_command.cpp dd_opt/bench_command.cpp)
+add_executable(dd_opt_cli dd_opt/main.cpp dd_opt/simulate_command.cpp dd_opt/bench_command.cpp dd_opt/uv_command.cpp)
 set_target_properties(dd_opt_cli PROPERTIES OUTPUT_NAME dd_opt)
-target_link_libraries(dd_opt_cli PRIVATE dd_opt::elastodynamics CLI11::CLI11 TBB::tbb)
+target_link_libraries(dd_opt_cli PRIVATE dd_opt::elastodynamics dd_opt::uv CLI11::CLI11 TBB::tbb)
 target_compile_definitions(dd_opt_cli PRIVATE
   DD_OPT_DEFAULT_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes"
   DD_OPT_DEFAULT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -7,4 +7,6 @@ namespace dd_opt::cli {
 void add_simulate_commands(CLI::App& app);
 /// Registers `bench`.
 void add_bench_command(CLI::App& app);
+/// Registers `uv`.
+void add_uv_command(CLI::App& app);
 }  // namespace dd_opt::cli

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   dd_opt::cli::add_simulate_commands(app);
   dd_opt::cli::add_bench_command(app);
+  dd_opt::cli::add_uv_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,7 @@
 #include "dd_opt/uv/disk.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <cmath>

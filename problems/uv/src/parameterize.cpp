@@ -128,6 +128,7 @@ bool UvOptions::validate(std::string* error) const {
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (subdomains < 0) return fail("subdomains must be >= 0");
   if (history < 1) return fail("history must be >= 1");
+  if (refresh_interval < 0) return fail("refresh_interval must be >= 0");
   if (method.empty()) return fail("method must not be empty");
   return true;
 }
@@ -220,7 +221,43 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   }
   const auto t1 = std::chrono::steady_clock::now();
   result.setup_time_s = std::chrono::duration<double>(t1 - t0).count();
-  result.summary = method->solve(x);
+  const bool lagged = options.method == "dot" || options.method == "lbfgs-h" || options.method == "lbfgs-hi" ||
+                      options.method == "lbfgs-jh" || options.method == "gsdd";
+  if (!lagged || options.refresh_interval == 0) {
+    result.summary = method->solve(x);
+  } else {
+    // Solves of refresh_interval iterations each, every one refreshing the lagged Hessian at its
+    // start, joined into one summary.
+    SolverSummary& total = result.summary;
+    int done = 0;
+    while (true) {
+      StoppingCriteria stopping = context.options.stopping;
+      stopping.max_iterations = std::min(options.refresh_interval, options.max_iterations - done);
+      method->set_stopping(stopping);
+      SolverSummary part = method->solve(x);
+      if (done == 0) {
+        total = part;
+      } else {
+        for (size_t k = 1; k < part.records.size(); ++k) {
+          part.records[k].iteration += done;
+          total.records.push_back(part.records[k]);
+        }
+        total.termination = part.termination;
+        total.message = part.message;
+        total.final_energy = part.final_energy;
+        total.final_gradient_norm = part.final_gradient_norm;
+        total.iterations += part.iterations;
+        total.line_search_evaluations += part.line_search_evaluations;
+        total.factorizations += part.factorizations;
+        total.restarts += part.restarts;
+        total.time += part.time;
+      }
+      done += part.iterations;
+      if (part.termination != TerminationType::kMaxIterations || done >= options.max_iterations) break;
+      if (part.iterations == 0) break;
+    }
+    total.gradient_target = target;
+  }
   result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
 
   result.uv = as_uv(x);

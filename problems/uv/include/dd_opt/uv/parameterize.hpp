@@ -29,7 +29,9 @@
 /// **Methods** are those of `MethodRegistry::with_defaults()` (pn, lbfgs, lbfgs-pd, lbfgs-h,
 /// dot, ...). The problem supplies the constant matrix κ·L (L the cotan Laplacian of the rest
 /// frames), with the pinned vertices' rows identity-scaled, for `lbfgs-pd` (Laplacian-initialized
-/// L-BFGS) and for other methods that use `MethodContext::constant_matrix`.
+/// L-BFGS) and for other methods that use `MethodContext::constant_matrix`. Methods with a lagged
+/// Hessian refresh it every `UvOptions::refresh_interval` iterations (a new solve from the
+/// current point); the summary joins those solves into one record of iterations.
 
 #include <dd_opt/core/types.hpp>
 #include <dd_opt/mesh/mesh.hpp>
@@ -65,6 +67,10 @@ struct UvOptions {
   int subdomains = 0;        ///< DOT / lbfgs-jh parts; 0: about one per 2,000 vertices, at least 2
   int history = 5;           ///< L-BFGS pairs
   InitialWeights initial = InitialWeights::kCotan;  ///< kUniform skips the cotan attempt
+  /// Methods with a lagged Hessian (dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd) refresh it, and
+  /// restart their history, every this many iterations: a UV solve travels far from its start,
+  /// where a Hessian lagged at the start would be a poor model. 0: never (one lagged Hessian).
+  int refresh_interval = 20;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
   /// print, so this is where a caller watches progress. May be empty.
   std::function<void(const IterationRecord&, const Eigen::MatrixXd& uv)> on_iteration;
