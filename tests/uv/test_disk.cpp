@@ -7,6 +7,9 @@
 
 #include <doctest/doctest.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
 #include <filesystem>
 #include <fstream>
 #include <string>

@@ -71,7 +71,46 @@ struct UvModel {
 };
 
 using Distortion = isotropic::SimplexEnergy<UvModel, 2>;
-using Objective = ElementObjective<Distortion>;
+
+/// The distortion objective with its PSD-projected Hessian's diagonal raised by a relative
+/// `kDiagonalShift`. A Tutte start can hold faces a million times smaller than their rest size,
+/// so the projected Hessian spans 14 orders of magnitude and is only semi-definite (clamped
+/// twist modes); rounding then breaks its Cholesky factorization. D^½(D^-½ H D^-½ + δI)D^½ is
+/// positive definite for any PSD H with a positive diagonal, scale-free, and changes Newton-type
+/// directions by O(δ) only.
+class UvObjective {
+ public:
+  static constexpr double kDiagonalShift = 1e-9;
+  using Inner = ElementObjective<Distortion>;
+
+  UvObjective(Index n, Distortion energy) : inner_(n, std::move(energy)) {
+    const SparseMatrix& P = inner_.hessian_pattern();
+    for (Index j = 0; j < P.outerSize(); ++j)
+      for (Index k = P.outerIndexPtr()[j]; k < P.outerIndexPtr()[j + 1]; ++k)
+        if (P.innerIndexPtr()[k] == j) diagonal_.push_back(k);
+  }
+  Inner& inner() { return inner_; }
+  const Inner& inner() const { return inner_; }
+  template <std::size_t K>
+  const auto& term() const { return inner_.template term<K>(); }
+
+  Index num_dofs() const { return inner_.num_dofs(); }
+  double value(const Vector& x) const { return inner_.value(x); }
+  double value_gradient(const Vector& x, Vector& g) const { return inner_.value_gradient(x, g); }
+  double value_gradient_hessian(const Vector& x, Vector& g, SparseMatrix& H) const {
+    const double f = inner_.value_gradient_hessian(x, g, H);
+    for (Index k : diagonal_) H.valuePtr()[k] *= 1.0 + kDiagonalShift;
+    return f;
+  }
+  const SparseMatrix& hessian_pattern() const { return inner_.hessian_pattern(); }
+  double max_feasible_step(const Vector& x, const Vector& dx) const { return inner_.max_feasible_step(x, dx); }
+  bool is_feasible(const Vector& x) const { return inner_.is_feasible(x); }
+
+ private:
+  Inner inner_;
+  std::vector<Index> diagonal_;
+};
+using Objective = UvObjective;
 
 /// κ of the CN test: the spectral norm of ψ's σ-Hessian at σ = 1.
 double rest_stiffness(const UvModel& model) {
@@ -166,7 +205,7 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   std::vector<std::uint8_t> fixed(static_cast<size_t>(2 * n), 0);
   fixed[2 * a] = fixed[2 * a + 1] = 1;
   fixed[2 * b + 1] = 1;
-  objective.set_fixed_dofs(fixed);
+  objective.inner().set_fixed_dofs(fixed);
 
   // CN target.
   const double kappa = rest_stiffness(model);

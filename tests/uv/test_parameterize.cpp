@@ -1,0 +1,170 @@
+// UV parameterization: injectivity at every iterate, monotone energy, CN convergence, agreement
+// of the methods, all energies, option and name errors.
+#include "disk_meshes.hpp"
+
+#include "dd_opt/mesh/obj.hpp"
+#include "dd_opt/uv/parameterize.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+
+using namespace dd_opt;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kCat = fs::path(DD_OPT_PROJECT_DATA_DIR) / "cat_f1500.obj";
+
+struct Watched {
+  uv::UvResult result;
+  Index max_flipped = 0;
+  int callbacks = 0;
+};
+
+/// Runs `parameterize`, counting flipped faces at every iterate through the callback.
+Watched run(const mesh::SurfaceMesh& m, uv::UvOptions o) {
+  Watched w;
+  o.on_iteration = [&](const IterationRecord&, const Eigen::MatrixXd& uv) {
+    ++w.callbacks;
+    w.max_flipped = std::max(w.max_flipped, uv::count_flipped(m.faces, uv));
+  };
+  w.result = uv::parameterize(m, o);
+  return w;
+}
+
+void check_run(const Watched& w, const std::string& what) {
+  const auto& s = w.result.summary;
+  INFO(what << ": " << s.brief_report());
+  CHECK(s.converged());
+  CHECK(s.final_gradient_norm <= w.result.gradient_target);
+  CHECK(w.callbacks == s.iterations);
+  CHECK(w.max_flipped == 0);
+  CHECK(w.result.flipped == 0);
+  CHECK(w.result.max_flipped_iterate == 0);
+  CHECK(w.result.sigma_min > 0.0);
+  // The energy decreases at every iteration (up to the line search's rounding-noise band).
+  REQUIRE(s.records.size() == static_cast<size_t>(s.iterations) + 1);
+  for (size_t k = 1; k < s.records.size(); ++k) {
+    INFO("iteration " << k);
+    CHECK(s.records[k].energy <= s.records[k - 1].energy * (1.0 + 1e-12));
+  }
+  CHECK(s.records.back().energy < s.records.front().energy);
+}
+
+}  // namespace
+
+TEST_CASE("cat: PN, DOT, L-BFGS and Laplacian-initialized L-BFGS reach the CN target with no flip and agree") {
+  const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
+  std::map<std::string, double> energy;
+  for (const std::string method : {"pn", "dot", "lbfgs", "lbfgs-pd", "lbfgs-h"}) {
+    uv::UvOptions o;
+    o.method = method;
+    const Watched w = run(cat, o);
+    check_run(w, method);
+    energy[method] = w.result.energy_normalized;
+  }
+  // Symmetric Dirichlet's minimum is 4; the cat's, from its curvature, about 6.529.
+  CHECK(energy["pn"] == doctest::Approx(6.529).epsilon(1e-3));
+  for (const auto& [method, e] : energy) {
+    INFO(method << " " << e << " vs pn " << energy["pn"]);
+    CHECK(std::abs(e - energy["pn"]) <= 1e-3 * energy["pn"]);
+  }
+}
+
+TEST_CASE("every energy minimizes without flips on a generated cap") {
+  const mesh::SurfaceMesh cap = uv_test::spherical_cap(10, 10);
+  for (const std::string name : {"symmetric-dirichlet", "arap", "mips", "amips"}) {
+    for (const std::string method : {"pn", "dot"}) {
+      uv::UvOptions o;
+      o.energy = uv::parse_energy(name);
+      o.method = method;
+      o.subdomains = 3;
+      const Watched w = run(cap, o);
+      check_run(w, name + "/" + method);
+    }
+  }
+}
+
+TEST_CASE("conformal ((sigma1/sigma2)^2, scale-invariant) decreases without flips") {
+  // Its infimum on a free-boundary disk need not be attained (distortion can be pushed into
+  // ever smaller boundary faces), so only descent and injectivity are asserted.
+  const mesh::SurfaceMesh cap = uv_test::spherical_cap(8, 8);
+  for (const std::string method : {"pn", "dot"}) {
+    uv::UvOptions o;
+    o.energy = uv::Energy::kConformal;
+    o.method = method;
+    o.max_iterations = 200;
+    const Watched w = run(cap, o);
+    const auto& s = w.result.summary;
+    CHECK(w.max_flipped == 0);
+    CHECK(w.result.flipped == 0);
+    for (size_t k = 1; k < s.records.size(); ++k) CHECK(s.records[k].energy <= s.records[k - 1].energy * (1.0 + 1e-12));
+    CHECK(s.final_energy < 0.5 * s.initial_energy);
+  }
+}
+
+TEST_CASE("a tighter CN tolerance tightens the energy; the result is deterministic") {
+  const mesh::SurfaceMesh cap = uv_test::spherical_cap(12, 12);
+  uv::UvOptions o;
+  o.method = "pn";
+  o.tolerance = 1e-6;
+  const uv::UvResult ref = uv::parameterize(cap, o);
+  REQUIRE(ref.summary.converged());
+  o.method = "dot";
+  o.tolerance = 1e-3;
+  const uv::UvResult loose = uv::parameterize(cap, o);
+  o.tolerance = 1e-5;
+  const uv::UvResult tight = uv::parameterize(cap, o);
+  const uv::UvResult again = uv::parameterize(cap, o);
+  CHECK(tight.summary.converged());
+  CHECK(tight.energy - ref.energy <= loose.energy - ref.energy + 1e-15);
+  CHECK(std::abs(tight.energy - ref.energy) <= 1e-5 * ref.energy);
+  CHECK(again.uv == tight.uv);
+  CHECK(again.summary.iterations == tight.summary.iterations);
+}
+
+TEST_CASE("the rigid-motion slice: the pinned vertex stays put and the map is not pinned in scale") {
+  const mesh::SurfaceMesh cap = uv_test::spherical_cap(8, 8);
+  uv::UvOptions o;
+  o.method = "pn";
+  o.initial = uv::InitialWeights::kUniform;
+  const uv::UvResult r = uv::parameterize(cap, o);
+  CHECK(r.initial == uv::InitialWeights::kUniform);
+  // Edge a → b of the first face is horizontal in the result (b's v pinned after rotation).
+  const Index a = cap.faces(0, 0), b = cap.faces(0, 1);
+  CHECK(std::abs(r.uv(b, 1) - r.uv(a, 1)) <= 1e-12);
+  // Free scale: the UV area approaches the surface area for symmetric Dirichlet on a mild cap.
+  double uv_area = 0.0;
+  for (Eigen::Index t = 0; t < cap.faces.rows(); ++t) {
+    const Eigen::Vector2d p = r.uv.row(cap.faces(t, 0)), q = r.uv.row(cap.faces(t, 1)), s = r.uv.row(cap.faces(t, 2));
+    uv_area += 0.5 * ((q - p).x() * (s - p).y() - (q - p).y() * (s - p).x());
+  }
+  CHECK(uv_area == doctest::Approx(r.total_area).epsilon(0.05));
+  CHECK(r.energy_normalized > 4.0);
+}
+
+TEST_CASE("unknown names and impossible options are clear errors") {
+  const mesh::SurfaceMesh cap = uv_test::spherical_cap(3, 3);
+  CHECK_THROWS_WITH_AS(uv::parse_energy("dirichlet"), doctest::Contains("unknown energy \"dirichlet\""),
+                       std::invalid_argument);
+  uv::UvOptions o;
+  o.method = "newton";
+  CHECK_THROWS_WITH_AS(uv::parameterize(cap, o), doctest::Contains("unknown method \"newton\""), std::invalid_argument);
+  o = {};
+  o.tolerance = -1;
+  CHECK_THROWS_WITH_AS(uv::parameterize(cap, o), doctest::Contains("tolerance"), std::invalid_argument);
+  o = {};
+  o.tolerance = std::nan("");
+  CHECK_THROWS_AS(uv::parameterize(cap, o), std::invalid_argument);
+  mesh::SurfaceMesh closed;
+  closed.vertices.resize(4, 3);
+  closed.vertices << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  closed.faces.resize(4, 3);
+  closed.faces << 0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2;
+  CHECK_THROWS_WITH_AS(uv::parameterize(closed, {}, "tet.obj"), doctest::Contains("tet.obj: not a disk"),
+                       uv::TopologyError);
+}
