@@ -34,6 +34,8 @@ struct UvArgs {
   int max_iterations = 20000;
   int threads = 0;
   int subdomains = 0;
+  int refresh_interval = 20;
+  double refresh_drop = 0.05;
   bool quiet = false;
   bool no_pictures = false;
   bool no_records = false;
@@ -55,6 +57,8 @@ int run_uv(const UvArgs& a) {
   o.tolerance = a.tolerance;
   o.max_iterations = a.max_iterations;
   o.subdomains = a.subdomains;
+  o.refresh_interval = a.refresh_interval;
+  o.refresh_energy_drop = a.refresh_drop;
   if (a.init == "uniform" || a.init == "tutte")
     o.initial = uv::InitialWeights::kUniform;
   else if (a.init != "cotan")
@@ -183,6 +187,13 @@ void add_uv_command(CLI::App& app) {
   cmd->add_option("--subdomains", args.subdomains,
                   "subdomains for dot / lbfgs-jh / gsdd (default: one per 2,000 vertices, at least 2)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--refresh-interval", args.refresh_interval,
+                  "dot / lbfgs-h / lbfgs-hi / lbfgs-jh / gsdd: refresh the lagged Hessian every N iterations (default 20; "
+                  "0: never)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--refresh-drop", args.refresh_drop,
+                  "... and whenever the energy dropped by this fraction since the last refresh (default 0.05; 0: off)")
+      ->check(CLI::Range(0.0, 0.99));
   cmd->add_flag("--quiet", args.quiet, "no progress output on stderr");
   cmd->add_flag("--no-pictures", args.no_pictures, "do not render OUT_layout.png / OUT_checker.png");
   cmd->add_flag("--no-records", args.no_records, "leave the per-iteration records out of summary.json");

@@ -168,6 +168,7 @@ bool UvOptions::validate(std::string* error) const {
   if (subdomains < 0) return fail("subdomains must be >= 0");
   if (history < 1) return fail("history must be >= 1");
   if (refresh_interval < 0) return fail("refresh_interval must be >= 0");
+  if (!(refresh_energy_drop >= 0.0 && refresh_energy_drop < 1.0)) return fail("refresh_energy_drop must be in [0, 1)");
   if (method.empty()) return fail("method must not be empty");
   return true;
 }
@@ -226,10 +227,24 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   context.options.history = options.history;
   context.options.keep_records = true;
   Index max_flipped = 0;
+  // Chunked solves of lagged-Hessian methods (below): the energy at the chunk's start, the
+  // iterations before it, and whether the callback ended the chunk for a refresh.
+  double chunk_energy = std::numeric_limits<double>::infinity();
+  int chunk_offset = 0;
+  bool chunk_refresh = false;
+  double drop = 0.0;
   context.options.callback = [&](const IterationRecord& r, const Vector& x) {
     const Eigen::MatrixXd uv = as_uv(x);
     max_flipped = std::max(max_flipped, count_flipped(F, uv));
-    if (options.on_iteration) options.on_iteration(r, uv);
+    if (options.on_iteration) {
+      IterationRecord shifted = r;
+      shifted.iteration += chunk_offset;
+      options.on_iteration(shifted, uv);
+    }
+    if (drop > 0.0 && r.gradient_norm > target && r.energy < (1.0 - drop) * chunk_energy) {
+      chunk_refresh = true;
+      return CallbackResult::kAbort;
+    }
     return CallbackResult::kContinue;
   };
   context.incidence = incidence_of(objective.term<0>(), n);
@@ -269,11 +284,20 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
     // start, joined into one summary.
     SolverSummary& total = result.summary;
     int done = 0;
+    drop = options.refresh_energy_drop;
     while (true) {
       StoppingCriteria stopping = context.options.stopping;
       stopping.max_iterations = std::min(options.refresh_interval, options.max_iterations - done);
       method->set_stopping(stopping);
+      chunk_energy = objective.value(x);
+      chunk_offset = done;
+      chunk_refresh = false;
       SolverSummary part = method->solve(x);
+      // A chunk the callback ended for a refresh is an ordinary end of chunk.
+      if (chunk_refresh && part.termination == TerminationType::kUserAbort) {
+        part.termination = TerminationType::kMaxIterations;
+        part.message.clear();
+      }
       if (done == 0) {
         total = part;
       } else {

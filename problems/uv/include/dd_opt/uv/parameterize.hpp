@@ -71,6 +71,10 @@ struct UvOptions {
   /// restart their history, every this many iterations: a UV solve travels far from its start,
   /// where a Hessian lagged at the start would be a poor model. 0: never (one lagged Hessian).
   int refresh_interval = 20;
+  /// ... and also as soon as the energy has dropped by this fraction since the last refresh
+  /// (far from the minimum, where the Hessian changes fast, this refreshes almost every
+  /// iteration; near it, every `refresh_interval`). 0: only by the interval.
+  double refresh_energy_drop = 0.05;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
   /// print, so this is where a caller watches progress. May be empty.
   std::function<void(const IterationRecord&, const Eigen::MatrixXd& uv)> on_iteration;
