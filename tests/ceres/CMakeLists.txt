@@ -5,3 +5,6 @@ find_package(Ceres 2.1 REQUIRED)
 dd_opt_add_test(test_ceres
   SOURCES test_ceres_springs.cpp test_ceres_neo_hookean.cpp
   LIBS Ceres::ceres)
+if(DD_OPT_BUILD_APPS)
+  dd_opt_add_test(test_ceres_uv SOURCES test_ceres_uv.cpp LIBS Ceres::ceres dd_opt::uv)
+endif()
