@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
 #include <link.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -11,6 +12,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -123,9 +126,140 @@ RunResult run_one(const std::string& scene, const std::string& method, int frame
 
 std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
 
+// ---- UV meshes (inputs ending .obj / .off): `dd_opt uv` subprocesses ---------------------------
+
+bool is_uv_input(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".obj" || ext == ".off";
+}
+
+/// One `dd_opt uv MESH --method M` run; its summary.json (empty on failure).
+nlohmann::json run_uv_one(const std::string& mesh, const std::string& method, int threads, const fs::path& dir) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::vector<std::string> args = {"/proc/self/exe", "uv", mesh, "-o", (dir / "uv.obj").string(), "--method", method,
+                                   "--quiet", "--no-pictures", "--threads", std::to_string(threads)};
+  std::vector<char*> argv;
+  for (auto& x : args) argv.push_back(x.data());
+  argv.push_back(nullptr);
+  // The run's report goes to its summary.json; its stdout would interleave with the table.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid;
+  const int spawned = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return {};
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream in(dir / "summary.json");
+  if (!in) return {};
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+/// An SVG plot of log10(|g| / CN target) against time for each method's run on one mesh.
+void write_uv_convergence_svg(const fs::path& file, const std::string& mesh,
+                              const std::vector<std::pair<std::string, nlohmann::json>>& runs) {
+  const double W = 640, H = 400, L = 60, R = 20, T = 30, B = 45;
+  double tmax = 1e-9, ymin = 0, ymax = 1;
+  for (const auto& [m, j] : runs)
+    for (const auto& r : j["records"]) {
+      const double target = j["gradient_target"].get<double>();
+      const double y = std::log10(std::max(1e-300, r["gradient_norm"].get<double>() / target));
+      tmax = std::max(tmax, r["time_s"].get<double>());
+      ymin = std::min(ymin, y);
+      ymax = std::max(ymax, y);
+    }
+  static const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2"};
+  std::ofstream out(file);
+  out << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "'>\n"
+      << "<rect width='100%' height='100%' fill='white'/>\n"
+      << "<text x='" << L << "' y='20' font-size='14'>" << mesh << ": log10(|grad| / CN target) vs time (s)</text>\n"
+      << "<line x1='" << L << "' y1='" << H - B << "' x2='" << W - R << "' y2='" << H - B << "' stroke='black'/>\n"
+      << "<line x1='" << L << "' y1='" << T << "' x2='" << L << "' y2='" << H - B << "' stroke='black'/>\n";
+  auto px = [&](double t) { return L + (W - L - R) * t / tmax; };
+  auto py = [&](double y) { return H - B - (H - T - B) * (y - ymin) / std::max(1e-9, ymax - ymin); };
+  out << "<line x1='" << L << "' y1='" << py(0) << "' x2='" << W - R << "' y2='" << py(0)
+      << "' stroke='gray' stroke-dasharray='4'/>\n"
+      << "<text x='" << L - 5 << "' y='" << py(ymax) + 4 << "' font-size='11' text-anchor='end'>" << ymax << "</text>\n"
+      << "<text x='" << L - 5 << "' y='" << py(ymin) + 4 << "' font-size='11' text-anchor='end'>" << ymin << "</text>\n"
+      << "<text x='" << W - R << "' y='" << H - B + 15 << "' font-size='11' text-anchor='end'>" << tmax << "</text>\n";
+  int k = 0;
+  for (const auto& [m, j] : runs) {
+    const char* c = colors[k % 7];
+    out << "<polyline fill='none' stroke='" << c << "' points='";
+    const double target = j["gradient_target"].get<double>();
+    for (const auto& r : j["records"])
+      out << px(r["time_s"].get<double>()) << ","
+          << py(std::log10(std::max(1e-300, r["gradient_norm"].get<double>() / target))) << " ";
+    out << "'/>\n<text x='" << W - R - 5 << "' y='" << T + 15 * (k + 1) << "' font-size='12' text-anchor='end' fill='"
+        << c << "'>" << m << "</text>\n";
+    ++k;
+  }
+  out << "</svg>\n";
+}
+
+/// Meshes × methods for the UV inputs: median time over repeats, iterations, energy/area.
+void run_uv_bench(const std::vector<std::string>& meshes, const std::vector<std::string>& methods, int repeats,
+                  int threads, const fs::path& out_dir, nlohmann::json& out, std::ostringstream& md) {
+  md << "| mesh | faces | method | time (s) | iterations | energy/area | flipped | converged |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  std::printf("%-28s %8s %-9s %9s %7s %14s %7s %s\n", "mesh", "faces", "method", "time_s", "iters", "energy/area",
+              "flipped", "conv");
+  out["uv_results"] = nlohmann::json::array();
+  for (const auto& mesh : meshes) {
+    std::vector<std::pair<std::string, nlohmann::json>> plotted;
+    for (const auto& method : methods) {
+      std::vector<double> times;
+      nlohmann::json last;
+      bool ok = true;
+      for (int rep = 0; rep < repeats; ++rep) {
+        const fs::path dir = out_dir / "runs" / (stem(mesh) + "_uv_" + method + "_" + std::to_string(rep));
+        nlohmann::json j = run_uv_one(mesh, method, threads, dir);
+        if (!j.is_object() || !j.contains("energy_normalized")) {
+          ok = false;
+          break;
+        }
+        times.push_back(j["time_s"].get<double>());
+        last = std::move(j);
+      }
+      if (!ok) {
+        std::printf("%-28s %8s %-9s failed (see %s/runs)\n", stem(mesh).c_str(), "", method.c_str(),
+                    out_dir.string().c_str());
+        md << "| " << stem(mesh) << " | | " << method << " | failed | | | | |\n";
+        continue;
+      }
+      const long long faces = last["faces"].get<long long>();
+      const int iters = last["iterations"].get<int>();
+      const double e = last["energy_normalized"].get<double>();
+      const long long flipped = last["max_flipped_any_iterate"].get<long long>();
+      const bool conv = last["converged"].get<bool>();
+      std::printf("%-28s %8lld %-9s %9.3f %7d %14.8f %7lld %s\n", stem(mesh).c_str(), faces, method.c_str(),
+                  median(times), iters, e, flipped, conv ? "yes" : "NO");
+      std::fflush(stdout);
+      char row[512];
+      std::snprintf(row, sizeof row, "| %s | %lld | %s | %.3f | %d | %.8f | %lld | %s |\n", stem(mesh).c_str(), faces,
+                    method.c_str(), median(times), iters, e, flipped, conv ? "yes" : "no");
+      md << row;
+      out["uv_results"].push_back({{"mesh", mesh}, {"faces", faces}, {"method", method}, {"time_s_median", median(times)},
+                                   {"time_s_all", times}, {"iterations", iters}, {"energy_normalized", e},
+                                   {"flipped_any_iterate", flipped}, {"converged", conv}});
+      plotted.emplace_back(method, std::move(last));
+    }
+    if (!plotted.empty()) {
+      const fs::path svg = out_dir / ("convergence_" + stem(mesh) + ".svg");
+      write_uv_convergence_svg(svg, stem(mesh), plotted);
+      md << "\nConvergence: " << svg.filename().string() << "\n\n";
+    }
+  }
+}
+
 int run_bench(const BenchArgs& a) {
   if (a.scenes.empty()) throw std::runtime_error("bench: give at least one scene");
   fs::create_directories(a.out);
+  std::vector<std::string> scenes, uv_meshes;
+  for (const auto& s : a.scenes) (is_uv_input(s) ? uv_meshes : scenes).push_back(s);
   nlohmann::json out;
   out["blas"] = loaded_blas();
   out["frames"] = a.frames;
@@ -138,7 +272,7 @@ int run_bench(const BenchArgs& a) {
         "line search | peak MB | converged |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::printf("%-28s %-9s %9s %9s %8s %6s %6s %6s %6s %6s %8s %s\n", "scene", "method", "s/frame", "it/frame",
               "ls/frame", "grad", "hess", "fact", "solve", "ls", "peakMB", "conv");
-  for (const auto& scene : a.scenes) {
+  for (const auto& scene : scenes) {
     for (const auto& method : a.methods) {
       std::vector<double> t, it, ls, mem;
       std::map<std::string, std::vector<double>> shares;
@@ -188,8 +322,12 @@ int run_bench(const BenchArgs& a) {
                                 {"all_converged", conv}});
     }
   }
-  if (!a.sweep.empty()) {
-    const std::string scene = a.sweep_scene.empty() ? a.scenes.front() : a.sweep_scene;
+  if (!uv_meshes.empty()) {
+    md << "\nUV parameterization (symmetric Dirichlet, CN tolerance 1e-3; time: median solve time)\n\n";
+    run_uv_bench(uv_meshes, a.methods, a.repeats, a.threads, a.out, out, md);
+  }
+  if (!a.sweep.empty() && !scenes.empty()) {
+    const std::string scene = a.sweep_scene.empty() ? scenes.front() : a.sweep_scene;
     md << "\nDOT iterations per frame against the number of subdomains (" << stem(scene) << ")\n\n"
        << "| subdomains | it/frame | s/frame |\n|---|---|---|\n";
     out["subdomain_sweep"] = nlohmann::json::array();
@@ -218,7 +356,10 @@ int run_bench(const BenchArgs& a) {
 void add_bench_command(CLI::App& app) {
   static BenchArgs args;
   CLI::App* cmd = app.add_subcommand("bench", "benchmark scenes x methods: s/frame, iterations, time split, memory");
-  cmd->add_option("scenes", args.scenes, "scene files (.json or original DOT .txt scripts)")->required();
+  cmd->add_option("scenes", args.scenes,
+                  "scene files (.json or original DOT .txt scripts); .obj / .off surfaces are UV meshes, run with "
+                  "`dd_opt uv` (table: mesh, faces, method, time, iterations, energy/area; convergence_MESH.svg)")
+      ->required();
   cmd->add_option("--methods", args.methods, "methods to compare")->delimiter(',');
   cmd->add_option("--frames", args.frames, "time steps per run")->check(CLI::PositiveNumber);
   cmd->add_option("--repeats", args.repeats, "runs per configuration (the median is reported)")
