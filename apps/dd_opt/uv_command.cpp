@@ -36,6 +36,7 @@ struct UvArgs {
   int subdomains = 0;
   int refresh_interval = 20;
   double refresh_drop = 0.05;
+  std::string merge = "symmetric";
   bool quiet = false;
   bool no_pictures = false;
   bool no_records = false;
@@ -59,6 +60,9 @@ int run_uv(const UvArgs& a) {
   o.subdomains = a.subdomains;
   o.refresh_interval = a.refresh_interval;
   o.refresh_energy_drop = a.refresh_drop;
+  if (a.merge != "symmetric" && a.merge != "average")
+    throw std::invalid_argument("--merge must be symmetric or average, got \"" + a.merge + "\"");
+  o.symmetric_merge = a.merge == "symmetric";
   if (a.init == "uniform" || a.init == "tutte")
     o.initial = uv::InitialWeights::kUniform;
   else if (a.init != "cotan")
@@ -194,6 +198,8 @@ void add_uv_command(CLI::App& app) {
   cmd->add_option("--refresh-drop", args.refresh_drop,
                   "... and whenever the energy dropped by this fraction since the last refresh (default 0.05; 0: off)")
       ->check(CLI::Range(0.0, 0.99));
+  cmd->add_option("--merge", args.merge,
+                  "dot / lbfgs-jh / gsdd: merge of overlapping subdomain solutions, symmetric (default) or average");
   cmd->add_flag("--quiet", args.quiet, "no progress output on stderr");
   cmd->add_flag("--no-pictures", args.no_pictures, "do not render OUT_layout.png / OUT_checker.png");
   cmd->add_flag("--no-records", args.no_records, "leave the per-iteration records out of summary.json");

@@ -250,6 +250,10 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   context.incidence = incidence_of(objective.term<0>(), n);
   const Index parts = options.subdomains > 0 ? options.subdomains : std::max<Index>(2, n / 2000);
   context.parts = PartCount{parts, 0};
+  // The symmetric merge keeps DOT's initial operator SPD, so the L-BFGS update stays a descent
+  // method; on far-from-minimum UV starts it needs orders of magnitude fewer iterations than
+  // the original's average merge (hand_yaron: energy/area 12.5 against 3·10⁴ after 1,000).
+  context.merge = options.symmetric_merge ? MergeWeighting::kSymmetric : MergeWeighting::kAverage;
   // κ·L, the rest Hessian of the energy up to its twist modes, per coordinate. Vertex b is only
   // half pinned; its row is decoupled (scaled identity) so the operator never moves b's pinned v.
   {

@@ -75,6 +75,9 @@ struct UvOptions {
   /// (far from the minimum, where the Hessian changes fast, this refreshes almost every
   /// iteration; near it, every `refresh_interval`). 0: only by the interval.
   double refresh_energy_drop = 0.05;
+  /// DOT / lbfgs-jh / gsdd merge overlapping subdomain solutions symmetrically (W = V =
+  /// diag(1/√m), an SPD initial operator) rather than by the original's average.
+  bool symmetric_merge = true;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
   /// print, so this is where a caller watches progress. May be empty.
   std::function<void(const IterationRecord&, const Eigen::MatrixXd& uv)> on_iteration;
