@@ -7,6 +7,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -36,7 +37,7 @@ Watched run(const mesh::SurfaceMesh& m, uv::UvOptions o) {
   return w;
 }
 
-void check_run(const Watched& w, const std::string& what) {
+void check_run(const Watched& w, const std::string& what, bool monotone = true) {
   const auto& s = w.result.summary;
   INFO(what << ": " << s.brief_report());
   CHECK(s.converged());
@@ -48,7 +49,7 @@ void check_run(const Watched& w, const std::string& what) {
   CHECK(w.result.sigma_min > 0.0);
   // The energy decreases at every iteration (up to the line search's rounding-noise band).
   REQUIRE(s.records.size() == static_cast<size_t>(s.iterations) + 1);
-  for (size_t k = 1; k < s.records.size(); ++k) {
+  for (size_t k = 1; monotone && k < s.records.size(); ++k) {
     INFO("iteration " << k);
     CHECK(s.records[k].energy <= s.records[k - 1].energy * (1.0 + 1e-12));
   }
@@ -86,6 +87,29 @@ TEST_CASE("every energy minimizes without flips on a generated cap") {
       const Watched w = run(cap, o);
       check_run(w, name + "/" + method);
     }
+  }
+}
+
+TEST_CASE("AQP and Laplacian-initialized L-BFGS use the problem's constant matrix and agree with PN") {
+  const mesh::SurfaceMesh cap = uv_test::spherical_cap(10, 10);
+  std::map<std::string, double> energy;
+  for (const std::string method : {"pn", "aqp", "lbfgs-pd"}) {
+    if (method == "aqp" && !uv::method_names().empty()) {
+      const auto names = uv::method_names();
+      if (std::find(names.begin(), names.end(), "aqp") == names.end()) continue;
+    }
+    uv::UvOptions o;
+    o.method = method;
+    o.tolerance = 1e-5;  // on this mildly curved cap 1e-3 stops within 0.5 % of the minimum
+    const Watched w = run(cap, o);
+    // AQP's momentum step is not a monotone method: only its line search from the extrapolated
+    // point decreases the energy.
+    check_run(w, method, method != "aqp");
+    energy[method] = w.result.energy_normalized;
+  }
+  for (const auto& [method, e] : energy) {
+    INFO(method << " " << e << " vs pn " << energy["pn"]);
+    CHECK(std::abs(e - energy["pn"]) <= 1e-4 * energy["pn"]);
   }
 }
 
