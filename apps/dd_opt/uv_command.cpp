@@ -189,7 +189,7 @@ void add_uv_command(CLI::App& app) {
   cmd->add_option("--summary", args.summary, "summary JSON path (default: summary.json next to the output OBJ)");
   cmd->add_option("--threads", args.threads, "worker threads (default: all cores)")->check(CLI::PositiveNumber);
   cmd->add_option("--subdomains", args.subdomains,
-                  "subdomains for dot / lbfgs-jh / gsdd (default: one per 2,000 vertices, at least 2)")
+                  "subdomains for dot / lbfgs-jh / gsdd (default: one per worker thread, at least 2)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--refresh-interval", args.refresh_interval,
                   "dot / lbfgs-h / lbfgs-hi / lbfgs-jh / gsdd: refresh the lagged Hessian every N iterations (default 20; "

@@ -10,6 +10,7 @@
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -248,7 +249,12 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
     return CallbackResult::kContinue;
   };
   context.incidence = incidence_of(objective.term<0>(), n);
-  const Index parts = options.subdomains > 0 ? options.subdomains : std::max<Index>(2, n / 2000);
+  // Default: one subdomain per worker thread, at least 2. More, smaller subdomains lose more of
+  // the global coupling a UV solve needs (camelhead, one thread: 299 iterations with 2
+  // subdomains, 4,340 with 5).
+  const Index parts = options.subdomains > 0
+                          ? options.subdomains
+                          : std::min<Index>(std::max<Index>(2, tbb::this_task_arena::max_concurrency()), std::max<Index>(2, n / 500));
   context.parts = PartCount{parts, 0};
   // The symmetric merge keeps DOT's initial operator SPD, so the L-BFGS update stays a descent
   // method; on far-from-minimum UV starts it needs orders of magnitude fewer iterations than

@@ -64,7 +64,7 @@ struct UvOptions {
   std::string method = "dot";
   double tolerance = 1e-3;   ///< ε of the CN test, > 0
   int max_iterations = 20000;
-  int subdomains = 0;        ///< DOT / lbfgs-jh parts; 0: about one per 2,000 vertices, at least 2
+  int subdomains = 0;        ///< DOT / lbfgs-jh parts; 0: one per worker thread, at least 2
   int history = 5;           ///< L-BFGS pairs
   InitialWeights initial = InitialWeights::kCotan;  ///< kUniform skips the cotan attempt
   /// Methods with a lagged Hessian (dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd) refresh it, and
