@@ -131,7 +131,7 @@ TEST_CASE("conformal ((sigma1/sigma2)^2, scale-invariant) decreases without flip
   }
 }
 
-TEST_CASE("a tighter CN tolerance tightens the energy; the result is deterministic") {
+TEST_CASE("a tighter CN tolerance tightens the energy, and the result is deterministic") {
   const mesh::SurfaceMesh cap = uv_test::spherical_cap(12, 12);
   uv::UvOptions o;
   o.method = "pn";
