@@ -9,4 +9,6 @@ void add_simulate_commands(CLI::App& app);
 void add_bench_command(CLI::App& app);
 /// Registers `deform`.
 void add_deform_command(CLI::App& app);
+/// Registers `uv`.
+void add_uv_command(CLI::App& app);
 }  // namespace dd_opt::cli

@@ -11,3 +11,6 @@ if(TARGET dd_opt_deform)
     SOURCES test_ceres_deform.cpp
     LIBS Ceres::ceres dd_opt_deform)
 endif()
+if(TARGET dd_opt_uv)
+  dd_opt_add_test(test_ceres_uv SOURCES test_ceres_uv.cpp LIBS Ceres::ceres dd_opt::uv)
+endif()

@@ -24,3 +24,11 @@ add_test(NAME cli:deform_bad_handles
 set_tests_properties(cli:deform_bad_handles PROPERTIES
   PASS_REGULAR_EXPRESSION "bad_handles.txt:3: vertex 1 is listed twice \\(first on line 2\\)")
 set_tests_properties(cli:deform_gecko cli:deform_bar_twist PROPERTIES TIMEOUT 300 LABELS no-asan)
+add_test(NAME cli:uv_outputs_and_errors
+  COMMAND "${CMAKE_COMMAND}"
+    "-DDD_OPT=$<TARGET_FILE:dd_opt_cli>"
+    "-DMESH=${PROJECT_SOURCE_DIR}/data/cat_f1500.obj"
+    "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/work_uv"
+    "-DHAVE_RENDER=$<TARGET_EXISTS:dd_opt_render>"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/check_uv_cli.cmake")
+set_tests_properties(cli:uv_outputs_and_errors PROPERTIES TIMEOUT 300)
