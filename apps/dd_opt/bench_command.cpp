@@ -161,48 +161,6 @@ nlohmann::json run_uv_one(const std::string& mesh, const std::string& method, in
   return nlohmann::json::parse(in, nullptr, false);
 }
 
-/// An SVG plot of log10(|g| / CN target) against time for each method's run on one mesh.
-void write_uv_convergence_svg(const fs::path& file, const std::string& mesh,
-                              const std::vector<std::pair<std::string, nlohmann::json>>& runs) {
-  const double W = 640, H = 400, L = 60, R = 20, T = 30, B = 45;
-  double tmax = 1e-9, ymin = 0, ymax = 1;
-  for (const auto& [m, j] : runs)
-    for (const auto& r : j["records"]) {
-      const double target = j["gradient_target"].get<double>();
-      const double y = std::log10(std::max(1e-300, r["gradient_norm"].get<double>() / target));
-      tmax = std::max(tmax, r["time_s"].get<double>());
-      ymin = std::min(ymin, y);
-      ymax = std::max(ymax, y);
-    }
-  static const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2"};
-  std::ofstream out(file);
-  out << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "'>\n"
-      << "<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << L << "' y='20' font-size='14'>" << mesh << ": log10(|grad| / CN target) vs time (s)</text>\n"
-      << "<line x1='" << L << "' y1='" << H - B << "' x2='" << W - R << "' y2='" << H - B << "' stroke='black'/>\n"
-      << "<line x1='" << L << "' y1='" << T << "' x2='" << L << "' y2='" << H - B << "' stroke='black'/>\n";
-  auto px = [&](double t) { return L + (W - L - R) * t / tmax; };
-  auto py = [&](double y) { return H - B - (H - T - B) * (y - ymin) / std::max(1e-9, ymax - ymin); };
-  out << "<line x1='" << L << "' y1='" << py(0) << "' x2='" << W - R << "' y2='" << py(0)
-      << "' stroke='gray' stroke-dasharray='4'/>\n"
-      << "<text x='" << L - 5 << "' y='" << py(ymax) + 4 << "' font-size='11' text-anchor='end'>" << ymax << "</text>\n"
-      << "<text x='" << L - 5 << "' y='" << py(ymin) + 4 << "' font-size='11' text-anchor='end'>" << ymin << "</text>\n"
-      << "<text x='" << W - R << "' y='" << H - B + 15 << "' font-size='11' text-anchor='end'>" << tmax << "</text>\n";
-  int k = 0;
-  for (const auto& [m, j] : runs) {
-    const char* c = colors[k % 7];
-    out << "<polyline fill='none' stroke='" << c << "' points='";
-    const double target = j["gradient_target"].get<double>();
-    for (const auto& r : j["records"])
-      out << px(r["time_s"].get<double>()) << ","
-          << py(std::log10(std::max(1e-300, r["gradient_norm"].get<double>() / target))) << " ";
-    out << "'/>\n<text x='" << W - R - 5 << "' y='" << T + 15 * (k + 1) << "' font-size='12' text-anchor='end' fill='"
-        << c << "'>" << m << "</text>\n";
-    ++k;
-  }
-  out << "</svg>\n";
-}
-
 /// Meshes × methods for the UV inputs: median time over repeats, iterations, energy/area.
 void run_uv_bench(const std::vector<std::string>& meshes, const std::vector<std::string>& methods, int repeats,
                   int threads, const fs::path& out_dir, nlohmann::json& out, std::ostringstream& md) {
@@ -250,10 +208,20 @@ void run_uv_bench(const std::vector<std::string>& meshes, const std::vector<std:
                                    {"flipped_any_iterate", flipped}, {"converged", conv}});
       plotted.emplace_back(method, std::move(last));
     }
-    if (!plotted.empty()) {
-      const fs::path svg = out_dir / ("convergence_" + stem(mesh) + ".svg");
-      write_uv_convergence_svg(svg, stem(mesh), plotted);
-      md << "\nConvergence: " << svg.filename().string() << "\n\n";
+    std::vector<GradientCurve> curves;
+    for (const auto& [method, j] : plotted) {
+      GradientCurve c{method, {}, {}};
+      const double target = j["gradient_target"].get<double>();
+      for (const auto& r : j["records"]) {
+        c.x.push_back(r["time_s"].get<double>());
+        c.relative_gradient.push_back(r["gradient_norm"].get<double>() / target);
+      }
+      curves.push_back(std::move(c));
+    }
+    const fs::path png = out_dir / "plots" / (stem(mesh) + "_uv_convergence.png");
+    if (write_gradient_curves_plot(png, stem(mesh) + ": UV, symmetric Dirichlet", "time (s)", curves)) {
+      out["plots"].push_back(png.string());
+      md << "\n![" << stem(mesh) << " convergence](plots/" << png.filename().string() << ")\n\n";
     }
   }
 }
@@ -380,7 +348,7 @@ void add_bench_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("bench", "benchmark scenes x methods: s/frame, iterations, time split, memory");
   cmd->add_option("scenes", args.scenes,
                   "scene files (.json or original DOT .txt scripts); .obj / .off surfaces are UV meshes, run with "
-                  "`dd_opt uv` (table: mesh, faces, method, time, iterations, energy/area; convergence_MESH.svg)")
+                  "`dd_opt uv` (table: mesh, faces, method, time, iterations, energy/area; plots/MESH_uv_convergence.png)")
       ->required();
   cmd->add_option("--methods", args.methods, "methods to compare")->delimiter(',');
   cmd->add_option("--frames", args.frames, "time steps per run")->check(CLI::PositiveNumber);

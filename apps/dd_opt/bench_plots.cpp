@@ -50,24 +50,31 @@ bool read_frame_curve(const fs::path& dir, int frame, std::vector<double>& it, s
 
 }  // namespace
 
-bool write_convergence_plot(const fs::path& png, const std::string& title,
-                            const std::vector<std::pair<std::string, fs::path>>& runs, int frame) {
+bool write_gradient_curves_plot(const fs::path& png, const std::string& title, const std::string& x_label,
+                                const std::vector<GradientCurve>& curves) {
   std::vector<render::PlotSeries> series;
-  for (const auto& [label, dir] : runs) {
-    render::PlotSeries s;
-    s.label = label;
-    if (read_frame_curve(dir, frame, s.x, s.y)) series.push_back(std::move(s));
-  }
+  for (const auto& c : curves)
+    if (!c.x.empty()) series.push_back({c.label, c.x, c.relative_gradient});
   if (series.empty()) return false;
   render::PlotOptions o;
   o.title = title;
-  o.x_label = "iteration";
+  o.x_label = x_label;
   o.y_label = "grad/target";
   o.log_y = true;
   o.references.push_back({1.0, "CN target"});
-  fs::create_directories(png.parent_path());
+  if (png.has_parent_path()) fs::create_directories(png.parent_path());
   render::write_png(png, render::plot_lines(series, o));
   return true;
+}
+
+bool write_convergence_plot(const fs::path& png, const std::string& title,
+                            const std::vector<std::pair<std::string, fs::path>>& runs, int frame) {
+  std::vector<GradientCurve> curves;
+  for (const auto& [label, dir] : runs) {
+    GradientCurve c{label, {}, {}};
+    if (read_frame_curve(dir, frame, c.x, c.relative_gradient)) curves.push_back(std::move(c));
+  }
+  return write_gradient_curves_plot(png, title, "iteration", curves);
 }
 
 bool write_sweep_plot(const fs::path& png, const std::string& title, const std::vector<int>& subdomains,
@@ -88,6 +95,10 @@ bool write_sweep_plot(const fs::path& png, const std::string& title, const std::
   return true;
 }
 #else
+bool write_gradient_curves_plot(const fs::path&, const std::string&, const std::string&,
+                                const std::vector<GradientCurve>&) {
+  return false;
+}
 bool write_convergence_plot(const fs::path&, const std::string&, const std::vector<std::pair<std::string, fs::path>>&,
                             int) {
   return false;

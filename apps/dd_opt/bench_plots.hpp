@@ -7,6 +7,17 @@
 
 namespace dd_opt::cli {
 
+/// A gradient-norm curve: |g| / target against `x` (iterations, or seconds).
+struct GradientCurve {
+  std::string label;
+  std::vector<double> x, relative_gradient;
+};
+
+/// The curves on a log axis with the target (1) marked. Returns false (writing nothing) when
+/// no curve has data, or when the build has no renderer.
+bool write_gradient_curves_plot(const std::filesystem::path& png, const std::string& title, const std::string& x_label,
+                                const std::vector<GradientCurve>& curves);
+
 /// One curve per (label, run directory): the gradient norm over the iterations of `frame`
 /// (1-based; 0 = each run's last frame) relative to that frame's target, on a log axis, from
 /// the run's iterations.csv and summary.json. Runs without those files are left out. Returns
