@@ -25,21 +25,14 @@
 
 #include "dd_opt/line_search/backtracking.hpp"
 #include "dd_opt/objective/objective.hpp"
+#include "dd_opt/solvers/solve_book.hpp"
 #include "dd_opt/solvers/summary.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
-#include <chrono>
 #include <cmath>
-#include <functional>
 #include <string>
 
 namespace dd_opt {
-
-/// What a callback returns after each iteration.
-enum class CallbackResult { kContinue, kAbort, kStopSuccess };
-
-/// Called after every iteration with its record and the current point.
-using IterationCallback = std::function<CallbackResult(const IterationRecord&, const Vector& x)>;
 
 /// Options shared by every line-search solver.
 struct SolverOptions {
@@ -65,86 +58,23 @@ concept ExtrapolatingStrategy = requires(S& s, const P& p, const Vector& x, Vect
   { s.extrapolate(p, x, y, t) } -> std::convertible_to<bool>;
 };
 
-class Stopwatch {
- public:
-  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
- private:
-  std::chrono::steady_clock::time_point start_;
-};
-/// Checks a solve's options and the size of `x`. On failure the summary says why (termination
-/// kInvalidOptions) and the result is false.
-template <class Options, Objective P>
-bool validate_solve(const Options& options, const P& objective, const Vector& x, SolverSummary& summary) {
-  std::string error;
-  if (!options.validate(&error)) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = error;
-    return false;
-  }
-  if (x.size() != objective.num_dofs()) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = "x has " + std::to_string(x.size()) + " entries, the objective " +
-                      std::to_string(objective.num_dofs());
-    return false;
-  }
-  return true;
-}
-
-/// Evaluates the starting point into `g` and records it in the summary: initial and final
-/// energy and gradient norm, the gradient target, and records[0]. Returns the energy.
-template <Objective P>
-double record_start(const P& objective, const Vector& x, const StoppingCriteria& stopping, Vector& g,
-                    SolverSummary& summary) {
-  double f;
-  {
-    Stopwatch sw;
-    f = objective.value_gradient(x, g);
-    summary.time.gradient += sw.seconds();
-  }
-  summary.initial_energy = summary.final_energy = f;
-  summary.initial_gradient_norm = summary.final_gradient_norm = g.norm();
-  summary.gradient_target = stopping.target(summary.initial_gradient_norm);
-  IterationRecord start;
-  start.energy = f;
-  start.gradient_norm = summary.initial_gradient_norm;
-  summary.records.push_back(start);
-  return f;
-}
 }  // namespace detail
 
 /// Runs the shared loop from `x` (overwritten with the result).
 template <Objective P, class Strategy>
 SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy, const SolverOptions& options,
                                std::string solver_name) {
-  SolverSummary summary;
-  summary.solver = std::move(solver_name);
-  if (!detail::validate_solve(options, objective, x, summary)) return summary;
-  detail::Stopwatch total;
+  detail::SolveBook book(std::move(solver_name), options.stopping, options.callback, options.keep_records);
+  if (!detail::validate_solve(options, objective, x, book.summary)) return book.summary;
   Vector g, g_new, x_new, p;
   Vector y, g_y;  // extrapolated base point and its gradient (accelerated strategies only)
-  double f = detail::record_start(objective, x, options.stopping, g, summary);
-  if (!std::isfinite(f) || !g.allFinite()) {
-    summary.termination = TerminationType::kNonFiniteValue;
-    summary.message = "the energy or gradient at the starting point is not finite";
-    summary.time.total = total.seconds();
-    return summary;
-  }
-  strategy.begin(objective, x, g, summary.time);
+  double f;
+  if (!book.start(objective, x, g, f)) return book.finish();
+  strategy.begin(objective, x, g, book.summary.time);
 
-  const StoppingCriteria& stop = options.stopping;
-  summary.termination = TerminationType::kMaxIterations;
-  summary.message = "reached max_iterations = " + std::to_string(stop.max_iterations);
-  auto converged = [&](int iterations, double gnorm) {
-    return iterations >= stop.min_iterations && gnorm <= summary.gradient_target;
-  };
-  if (converged(0, summary.initial_gradient_norm)) {
-    summary.termination = TerminationType::kConverged;
-    summary.message = "the starting point meets the gradient target";
-  }
   int stalled = 0;  // consecutive iterations that changed neither f nor ‖g‖
   constexpr int kMaxStalled = 3;
-  for (int it = 1; it <= stop.max_iterations && summary.termination == TerminationType::kMaxIterations; ++it) {
+  for (int it = 1; book.running(it); ++it) {
     detail::Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
@@ -177,7 +107,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       // from x with the strategy's history dropped.
       if (!ls.ok() && ls.status != LineSearchStatus::kNoFeasibleStep && strategy.restart()) {
         rec.restarted = true;
-        ++summary.restarts;
+        ++book.summary.restarts;
         base = &x;
         base_g = &g;
         base_f = f;
@@ -190,17 +120,12 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
         }
       }
     }
-    summary.line_search_evaluations += rec.line_search_evaluations;
     if (!dir.ok) {
-      summary.termination = dir.failure;
-      summary.message = dir.message;
-      summary.iterations = it - 1;
+      book.fail(it, rec, iteration_time.seconds(), dir.failure, dir.message);
       break;
     }
     if (!ls.ok()) {
-      summary.termination = TerminationType::kLineSearchFailed;
-      summary.message = ls.message;
-      summary.iterations = it - 1;
+      book.fail(it, rec, iteration_time.seconds(), TerminationType::kLineSearchFailed, ls.message);
       break;
     }
     rec.directional_derivative = base_g->dot(p);
@@ -211,9 +136,8 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       t.gradient += sw.seconds();
     }
     if (!std::isfinite(f_new) || !g_new.allFinite()) {
-      summary.termination = TerminationType::kNonFiniteValue;
-      summary.message = "the gradient at an accepted point is not finite";
-      summary.iterations = it - 1;
+      book.fail(it, rec, iteration_time.seconds(), TerminationType::kNonFiniteValue,
+                "the gradient at an accepted point is not finite");
       break;
     }
     {
@@ -233,36 +157,14 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
     x.swap(x_new);
     g.swap(g_new);
     f = f_new;
-    rec.energy = f;
-    rec.gradient_norm = g.norm();
-    t.total = iteration_time.seconds();
-    summary.iterations = it;
-    summary.final_energy = f;
-    summary.final_gradient_norm = rec.gradient_norm;
-    summary.time += t;
-    if (options.keep_records) summary.records.push_back(rec);
-    if (converged(it, rec.gradient_norm)) {
-      summary.termination = TerminationType::kConverged;
-      summary.message = "gradient norm below target";
-    } else if (stalled >= kMaxStalled) {
-      summary.termination = TerminationType::kStalled;
-      summary.message = "no progress in " + std::to_string(kMaxStalled) +
-                        " iterations: the gradient target is below the rounding floor of this problem";
-    }
-    if (options.callback) {
-      const CallbackResult r = options.callback(rec, x);
-      if (r == CallbackResult::kAbort) {
-        summary.termination = TerminationType::kUserAbort;
-        summary.message = "stopped by the callback";
-      } else if (r == CallbackResult::kStopSuccess) {
-        summary.termination = TerminationType::kUserSuccess;
-        summary.message = "the callback declared success";
-      }
-    }
+    if (!book.record(rec, f, g.norm(), iteration_time.seconds()) && stalled >= kMaxStalled)
+      book.stop(TerminationType::kStalled, "no progress in " + std::to_string(kMaxStalled) +
+                                               " iterations: the gradient target is below the rounding floor of "
+                                               "this problem");
+    book.notify(rec, x);
   }
-  summary.time.total = total.seconds();
-  // Per-iteration phase times are summed above; the start-up evaluation is in time.gradient.
-  return summary;
+  // Per-iteration phase times are summed by the book; the start-up evaluation is in time.gradient.
+  return book.finish();
 }
 
 }  // namespace dd_opt

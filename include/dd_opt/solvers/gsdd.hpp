@@ -26,7 +26,7 @@
 ///   with the next subdomain. The solve stops with `kLineSearchFailed` only if a whole sweep
 ///   accepts no step at all.
 ///
-/// Stopping, records and summary are those of every other solver (descent_loop.hpp): the same
+/// Stopping, records and summary are those of every other solver (solve_book.hpp): the same
 /// gradient test after each sweep (after `min_iterations` sweeps), the iteration cap counted in
 /// sweeps, `kStalled` after 3 sweeps that change neither E nor ‖∇E‖, the same callback. Per
 /// sweep the record holds the energy and gradient norm after the sweep, the line-search
@@ -40,72 +40,76 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 namespace dd_opt {
 
 /// Options of GSDD: the shared stopping test, line search (first trial step always 1) and
-/// callback.
-struct GsddOptions : SolverOptions {};
+/// callback, and refreshes of the subdomain matrices inside a solve (counted in sweeps).
+struct GsddOptions : SolverOptions {
+  InSolveRefresh in_solve_refresh;
+
+  bool validate(std::string* error) const {
+    return SolverOptions::validate(error) && in_solve_refresh.validate(error);
+  }
+};
 
 /// Minimizes `objective` from `x` (overwritten with the result) by GSDD over `op`'s
 /// decomposition and lagged subdomain factors. `op` keeps its state between solves.
 template <SecondOrderObjective P, class Backend>
 SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Backend>& op,
                          const GsddOptions& options = {}, std::string name = "GSDD") {
-  SolverSummary summary;
-  summary.solver = std::move(name);
-  if (!detail::validate_solve(options, objective, x, summary)) return summary;
-  detail::Stopwatch total;
+  detail::SolveBook book(std::move(name), options.stopping, options.callback, options.keep_records);
+  if (!detail::validate_solve(options, objective, x, book.summary)) return book.summary;
   const int factorizations_before = op.factorizations();
-  Vector g, g_new, x_new, x_before, p_local;
-  double f = detail::record_start(objective, x, options.stopping, g, summary);
   auto finish = [&]() {
-    summary.factorizations = op.factorizations() - factorizations_before;
-    summary.time.total = total.seconds();
-    return summary;
+    book.summary.factorizations = op.factorizations() - factorizations_before;
+    return book.finish();
   };
-  if (!std::isfinite(f) || !g.allFinite()) {
-    summary.termination = TerminationType::kNonFiniteValue;
-    summary.message = "the energy or gradient at the starting point is not finite";
-    return finish();
-  }
+  Vector g, g_new, x_new, x_before, p_local;
+  double f;
+  if (!book.start(objective, x, g, f)) return finish();
   {
-    const LinearSolverStatus s = op.prepare(objective, x, summary.time);
+    const LinearSolverStatus s = op.prepare(objective, x, book.summary.time);
     if (s != LinearSolverStatus::kSuccess) {
-      summary.termination = TerminationType::kLinearSolverFailed;
-      summary.message = "subdomain matrices (" + op.name() + "): " + std::string(to_string(s));
+      book.stop(TerminationType::kLinearSolverFailed,
+                "subdomain matrices (" + op.name() + "): " + std::string(to_string(s)));
       return finish();
     }
   }
 
-  const StoppingCriteria& stop = options.stopping;
   const Decomposition& dec = op.decomposition();
   const Index num_subdomains = dec.num_subdomains();
-  summary.termination = TerminationType::kMaxIterations;
-  summary.message = "reached max_iterations = " + std::to_string(stop.max_iterations);
-  auto converged = [&](int iterations, double gnorm) {
-    return iterations >= stop.min_iterations && gnorm <= summary.gradient_target;
-  };
-  if (converged(0, summary.initial_gradient_norm)) {
-    summary.termination = TerminationType::kConverged;
-    summary.message = "the starting point meets the gradient target";
-  }
   Vector p = Vector::Zero(x.size());  // kept zero outside the current subdomain
   int stalled = 0;
   constexpr int kMaxStalled = 3;
-  for (int it = 1; it <= stop.max_iterations && summary.termination == TerminationType::kMaxIterations; ++it) {
+  int since_refresh = 0;
+  double energy_at_refresh = f;
+  for (int it = 1; book.running(it); ++it) {
     detail::Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
     PhaseTimes& t = rec.time;
+    if (options.in_solve_refresh.due(since_refresh, f, energy_at_refresh)) {
+      const LinearSolverStatus s = op.refresh(objective, x, t);
+      since_refresh = 0;
+      energy_at_refresh = f;
+      if (s != LinearSolverStatus::kSuccess) {
+        book.fail(it, rec, iteration_time.seconds(), TerminationType::kLinearSolverFailed,
+                  "refresh of the subdomain matrices (" + op.name() + "): " + std::string(to_string(s)));
+        break;
+      }
+    }
+    ++since_refresh;
     x_before = x;
     const double f_before = f;
     const double g_before_sq = g.squaredNorm();
     int accepted = 0, failed = 0, no_direction = 0;
     double min_step = std::numeric_limits<double>::infinity();
-    bool abort = false;
-    for (Index s = 0; s < num_subdomains && !abort; ++s) {
+    std::optional<TerminationType> failure;
+    std::string failure_message;
+    for (Index s = 0; s < num_subdomains; ++s) {
       const auto& dofs = dec.subdomains[s].dofs;
       if (dofs.empty()) continue;
       {
@@ -113,9 +117,8 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
         const LinearSolverStatus st = op.solve_subdomain(s, g, p_local);
         t.direction += sw.seconds();
         if (st != LinearSolverStatus::kSuccess) {
-          summary.termination = TerminationType::kLinearSolverFailed;
-          summary.message = "back-solve of subdomain " + std::to_string(s) + " failed: " + std::string(to_string(st));
-          abort = true;
+          failure = TerminationType::kLinearSolverFailed;
+          failure_message = "back-solve of subdomain " + std::to_string(s) + " failed: " + std::string(to_string(st));
           break;
         }
       }
@@ -145,9 +148,8 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
         t.gradient += sw.seconds();
       }
       if (!std::isfinite(f_new) || !g_new.allFinite()) {
-        summary.termination = TerminationType::kNonFiniteValue;
-        summary.message = "the gradient at an accepted point is not finite (subdomain " + std::to_string(s) + ")";
-        abort = true;
+        failure = TerminationType::kNonFiniteValue;
+        failure_message = "the gradient at an accepted point is not finite (subdomain " + std::to_string(s) + ")";
         break;
       }
       rec.directional_derivative += gp;
@@ -157,47 +159,29 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
       g.swap(g_new);
       f = f_new;
     }
-    summary.line_search_evaluations += rec.line_search_evaluations;
-    rec.energy = f;
-    rec.gradient_norm = g.norm();
     rec.step = accepted > 0 ? min_step : 0.0;
     rec.step_norm = (x - x_before).norm();
-    t.total = iteration_time.seconds();
-    summary.time += t;
-    summary.final_energy = f;
-    summary.final_gradient_norm = rec.gradient_norm;
-    if (abort) {
+    if (failure) {
       // The point reached so far is kept (every accepted step decreased E or ‖∇E‖).
-      summary.iterations = it - 1;
+      book.summary.final_energy = f;
+      book.summary.final_gradient_norm = g.norm();
+      book.fail(it, rec, iteration_time.seconds(), *failure, std::move(failure_message));
       break;
     }
-    summary.iterations = it;
-    if (options.keep_records) summary.records.push_back(rec);
     const bool progress = f < f_before || g.squaredNorm() < g_before_sq;
     stalled = progress ? 0 : stalled + 1;
-    if (converged(it, rec.gradient_norm)) {
-      summary.termination = TerminationType::kConverged;
-      summary.message = "gradient norm below target";
-    } else if (accepted == 0) {
-      summary.termination = TerminationType::kLineSearchFailed;
-      summary.message = "sweep " + std::to_string(it) + " accepted no subdomain step (" + std::to_string(failed) +
-                        " line searches failed, " + std::to_string(no_direction) +
-                        " subdomains without a descent direction)";
-    } else if (stalled >= kMaxStalled) {
-      summary.termination = TerminationType::kStalled;
-      summary.message = "no progress in " + std::to_string(kMaxStalled) +
-                        " sweeps: the gradient target is below the rounding floor of this problem";
+    if (!book.record(rec, f, g.norm(), iteration_time.seconds())) {
+      if (accepted == 0)
+        book.stop(TerminationType::kLineSearchFailed,
+                  "sweep " + std::to_string(it) + " accepted no subdomain step (" + std::to_string(failed) +
+                      " line searches failed, " + std::to_string(no_direction) +
+                      " subdomains without a descent direction)");
+      else if (stalled >= kMaxStalled)
+        book.stop(TerminationType::kStalled, "no progress in " + std::to_string(kMaxStalled) +
+                                                 " sweeps: the gradient target is below the rounding floor of this "
+                                                 "problem");
     }
-    if (options.callback) {
-      const CallbackResult r = options.callback(rec, x);
-      if (r == CallbackResult::kAbort) {
-        summary.termination = TerminationType::kUserAbort;
-        summary.message = "stopped by the callback";
-      } else if (r == CallbackResult::kStopSuccess) {
-        summary.termination = TerminationType::kUserSuccess;
-        summary.message = "the callback declared success";
-      }
-    }
+    book.notify(rec, x);
   }
   return finish();
 }

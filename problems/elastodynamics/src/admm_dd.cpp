@@ -379,23 +379,17 @@ LinearSolverStatus AdmmDd<Model, d>::refresh_weights(const Vector& x, PhaseTimes
 
 template <class Model, int d>
 SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
-  SolverSummary summary;
-  summary.solver = "admm-dd";
+  detail::SolveBook book("admm-dd", options_.stopping, options_.callback, options_.keep_records);
+  SolverSummary& summary = book.summary;
   if (!detail::validate_solve(options_, objective_, x, summary)) return summary;
-  detail::Stopwatch total;
   const int factorizations_before = factorizations_;
   auto finish = [&]() {
     summary.factorizations = factorizations_ - factorizations_before;
-    summary.time.total = total.seconds();
-    return summary;
+    return book.finish();
   };
   Vector g;
-  double f = detail::record_start(objective_, x, options_.stopping, g, summary);
-  if (!std::isfinite(f) || !g.allFinite() || !x.allFinite()) {
-    summary.termination = TerminationType::kNonFiniteValue;
-    summary.message = "the energy or gradient at the starting point is not finite";
-    return finish();
-  }
+  double f;
+  if (!book.start(objective_, x, g, f)) return finish();
   const auto& fixed = objective_.fixed_dofs();
   if (options_.weight_refresh == AdmmDdWeightRefresh::kStartOfSolve || !weights_valid_ || weights_fixed_ != fixed) {
     const LinearSolverStatus st = refresh_weights(x, summary.time);
@@ -405,17 +399,6 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
                         std::string(to_string(st));
       return finish();
     }
-  }
-
-  const StoppingCriteria& stop = options_.stopping;
-  summary.termination = TerminationType::kMaxIterations;
-  summary.message = "reached max_iterations = " + std::to_string(stop.max_iterations);
-  auto converged = [&](int iterations, double gnorm) {
-    return iterations >= stop.min_iterations && gnorm <= summary.gradient_target;
-  };
-  if (converged(0, summary.initial_gradient_norm)) {
-    summary.termination = TerminationType::kConverged;
-    summary.message = "the starting point meets the gradient target";
   }
 
   // xᵢ = Pᵢ x₀, z = x₀ on the interface, uᵢ = 0.
@@ -434,7 +417,7 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
   }
   const double rho = options_.relaxation;
   Vector x_new, g_new;
-  for (int it = 1; it <= stop.max_iterations && summary.termination == TerminationType::kMaxIterations; ++it) {
+  for (int it = 1; book.running(it); ++it) {
     detail::Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
@@ -495,12 +478,9 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
       }
     }
     if (failed) {
-      t.total = iteration_time.seconds();
-      summary.time += t;
-      summary.iterations = it - 1;
-      summary.termination = TerminationType::kLinearSolverFailed;
-      summary.message = "ADMM iteration " + std::to_string(it) +
-                        ": a subdomain's local energy is not finite or its factorization failed";
+      book.fail(it, rec, iteration_time.seconds(), TerminationType::kLinearSolverFailed,
+                "ADMM iteration " + std::to_string(it) +
+                    ": a subdomain's local energy is not finite or its factorization failed");
       break;
     }
     // 2. Consensus with over-relaxation, 3. dual update.
@@ -551,12 +531,9 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
       ok = std::isfinite(f_new) && g_new.allFinite() && x_new.allFinite();
     }
     if (!ok) {
-      t.total = iteration_time.seconds();
-      summary.time += t;
-      summary.termination = TerminationType::kNonFiniteValue;
-      summary.message = "ADMM iteration " + std::to_string(it) +
-                        " produced a non-finite iterate; the last finite one is returned";
-      summary.iterations = it - 1;
+      book.fail(it, rec, iteration_time.seconds(), TerminationType::kNonFiniteValue,
+                "ADMM iteration " + std::to_string(it) +
+                    " produced a non-finite iterate; the last finite one is returned");
       break;
     }
     double min_alpha = 1.0;
@@ -564,35 +541,14 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
       rec.line_search_evaluations += part->evaluations;
       if (part->g.squaredNorm() > 0.0) min_alpha = std::min(min_alpha, part->alpha);
     }
-    summary.line_search_evaluations += rec.line_search_evaluations;
     rec.step = min_alpha;
     rec.step_norm = (x_new - x).norm();
     rec.directional_derivative = g.dot(x_new - x);
     x.swap(x_new);
     g.swap(g_new);
     f = f_new;
-    rec.energy = f;
-    rec.gradient_norm = g.norm();
-    t.total = iteration_time.seconds();
-    summary.time += t;
-    summary.iterations = it;
-    summary.final_energy = f;
-    summary.final_gradient_norm = rec.gradient_norm;
-    if (options_.keep_records) summary.records.push_back(rec);
-    if (converged(it, rec.gradient_norm)) {
-      summary.termination = TerminationType::kConverged;
-      summary.message = "gradient norm below target";
-    }
-    if (options_.callback) {
-      const CallbackResult r = options_.callback(rec, x);
-      if (r == CallbackResult::kAbort) {
-        summary.termination = TerminationType::kUserAbort;
-        summary.message = "stopped by the callback";
-      } else if (r == CallbackResult::kStopSuccess) {
-        summary.termination = TerminationType::kUserSuccess;
-        summary.message = "the callback declared success";
-      }
-    }
+    book.record(rec, f, g.norm(), iteration_time.seconds());
+    book.notify(rec, x);
   }
   // The original refreshes the weights at the end of every time step, for the next one. If that
   // fails, the next solve retries at its start point.

@@ -120,21 +120,15 @@ bool AdmmPd<Model, d>::global_step(Vector& x) {
 
 template <class Model, int d>
 SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
-  SolverSummary summary;
-  summary.solver = "admm-pd";
+  detail::SolveBook book("admm-pd", options_.stopping, options_.callback, options_.keep_records);
+  SolverSummary& summary = book.summary;
   if (!detail::validate_solve(options_, objective_, x, summary)) return summary;
-  detail::Stopwatch total;
   auto finish = [&]() {
-    summary.time.total = total.seconds();
-    return summary;
+    return book.finish();
   };
   Vector g;
-  double f = detail::record_start(objective_, x, options_.stopping, g, summary);
-  if (!std::isfinite(f) || !g.allFinite() || !x.allFinite()) {
-    summary.termination = TerminationType::kNonFiniteValue;
-    summary.message = "the energy or gradient at the starting point is not finite";
-    return finish();
-  }
+  double f;
+  if (!book.start(objective_, x, g, f)) return finish();
   if (!factorized_) {
     detail::Stopwatch sw;
     const LinearSolverStatus s = solver_.compute(matrix_);
@@ -149,16 +143,6 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
     factorized_ = true;
   }
 
-  const StoppingCriteria& stop = options_.stopping;
-  summary.termination = TerminationType::kMaxIterations;
-  summary.message = "reached max_iterations = " + std::to_string(stop.max_iterations);
-  auto converged = [&](int iterations, double gnorm) {
-    return iterations >= stop.min_iterations && gnorm <= summary.gradient_target;
-  };
-  if (converged(0, summary.initial_gradient_norm)) {
-    summary.termination = TerminationType::kConverged;
-    summary.message = "the starting point meets the gradient target";
-  }
   // z = F(x₀), u = 0.
   const Index m = objective_.template term<1>().num_elements();
   z_.resize(m);
@@ -166,7 +150,7 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
   for (Index e = 0; e < m; ++e) z_[e] = deformation_gradient(e, x);
 
   Vector x_new, g_new;
-  for (int it = 1; it <= stop.max_iterations && summary.termination == TerminationType::kMaxIterations; ++it) {
+  for (int it = 1; book.running(it); ++it) {
     detail::Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
@@ -187,12 +171,9 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
       ok = std::isfinite(f_new) && g_new.allFinite();
     }
     if (!ok) {
-      t.total = iteration_time.seconds();
-      summary.time += t;
-      summary.termination = TerminationType::kNonFiniteValue;
-      summary.message = "ADMM iteration " + std::to_string(it) +
-                        " produced a non-finite iterate; the last finite one is returned";
-      summary.iterations = it - 1;
+      book.fail(it, rec, iteration_time.seconds(), TerminationType::kNonFiniteValue,
+                "ADMM iteration " + std::to_string(it) +
+                    " produced a non-finite iterate; the last finite one is returned");
       break;
     }
     rec.step = 1.0;
@@ -201,28 +182,8 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
     x.swap(x_new);
     g.swap(g_new);
     f = f_new;
-    rec.energy = f;
-    rec.gradient_norm = g.norm();
-    t.total = iteration_time.seconds();
-    summary.time += t;
-    summary.iterations = it;
-    summary.final_energy = f;
-    summary.final_gradient_norm = rec.gradient_norm;
-    if (options_.keep_records) summary.records.push_back(rec);
-    if (converged(it, rec.gradient_norm)) {
-      summary.termination = TerminationType::kConverged;
-      summary.message = "gradient norm below target";
-    }
-    if (options_.callback) {
-      const CallbackResult r = options_.callback(rec, x);
-      if (r == CallbackResult::kAbort) {
-        summary.termination = TerminationType::kUserAbort;
-        summary.message = "stopped by the callback";
-      } else if (r == CallbackResult::kStopSuccess) {
-        summary.termination = TerminationType::kUserSuccess;
-        summary.message = "the callback declared success";
-      }
-    }
+    book.record(rec, f, g.norm(), iteration_time.seconds());
+    book.notify(rec, x);
   }
   return finish();
 }
