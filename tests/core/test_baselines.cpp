@@ -140,6 +140,28 @@ TEST_CASE("GSDD converges to the PN minimum, sweep by sweep, deterministically")
   }
 }
 
+TEST_CASE("GSDD refreshes its subdomain matrices inside a solve every `interval` sweeps") {
+  SpringNet net(14, 10);
+  auto obj = make_problem(net);
+  const Vector x_pn = pn_minimum(obj, net.rest_positions);
+  GsddOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+  options.in_solve_refresh.interval = 2;
+  Vector x = net.rest_positions;
+  auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{4});
+  const SolverSummary s = solve_gsdd(obj, x, op, options);
+  INFO(s.brief_report());
+  CHECK(s.converged());
+  REQUIRE(s.iterations >= 3);
+  CHECK(s.factorizations == 1 + (s.iterations - 1) / 2);
+  CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+  options.in_solve_refresh.energy_drop = 2.0;
+  x = net.rest_positions;
+  const SolverSummary bad = solve_gsdd(obj, x, op, options);
+  CHECK(bad.termination == TerminationType::kInvalidOptions);
+  CHECK(bad.message.find("energy drop") != std::string::npos);
+}
+
 TEST_CASE("GSDD with one subdomain is preconditioned gradient descent with the lagged Hessian") {
   SpringNet net(10, 8);
   auto obj = make_problem(net);

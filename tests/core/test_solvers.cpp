@@ -127,3 +127,75 @@ TEST_CASE("a non-positive-definite matrix is a status, not a crash") {
     CHECK(chol.solve(Vector::Ones(2), x) == LinearSolverStatus::kNotAnalyzed);
   }
 }
+
+TEST_CASE("a lagged operator is refreshed inside a solve by iteration count and by energy drop") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  Vector x_pn = net.rest_positions;
+  ProjectedNewtonOptions pn;
+  pn.stopping.gradient_tolerance = 1e-11;
+  REQUIRE(solve_projected_newton(obj, x_pn, pn).converged());
+  LbfgsOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+
+  // The documented rule, replayed over the records: before iteration k + 1 (k ≥ 1), refresh if
+  // due after the iterations since the last refresh, at the energy after iteration k.
+  auto expected_factorizations = [](const SolverSummary& s, const InSolveRefresh& rule) {
+    int count = 1, since = 0;
+    double at_refresh = s.records[0].energy;
+    for (int k = 1; k < s.iterations; ++k) {
+      ++since;
+      if (rule.due(since, s.records[k].energy, at_refresh)) {
+        ++count;
+        since = 0;
+        at_refresh = s.records[k].energy;
+      }
+    }
+    return count;
+  };
+  SUBCASE("every 3 iterations") {
+    options.in_solve_refresh.interval = 3;
+    Vector x = net.rest_positions;
+    LaggedHessianInverse<decltype(obj)> op;
+    const SolverSummary s = solve_lbfgs(obj, x, op, options);
+    INFO(s.brief_report());
+    CHECK(s.converged());
+    REQUIRE(s.iterations >= 4);
+    CHECK(s.factorizations == 1 + (s.iterations - 1) / 3);
+    CHECK(s.factorizations == expected_factorizations(s, options.in_solve_refresh));
+    CHECK((x - x_pn).norm() < 1e-6);
+  }
+  SUBCASE("after every 1 % energy drop") {
+    options.in_solve_refresh.energy_drop = 0.01;  // the solve lowers the energy by 5 %
+    Vector x = net.rest_positions;
+    LaggedHessianInverse<decltype(obj)> op;
+    const SolverSummary s = solve_lbfgs(obj, x, op, options);
+    INFO(s.brief_report());
+    CHECK(s.converged());
+    CHECK(s.factorizations > 1);
+    CHECK(s.factorizations == expected_factorizations(s, options.in_solve_refresh));
+    CHECK((x - x_pn).norm() < 1e-6);
+  }
+  SUBCASE("an operator without a lagged matrix ignores the policy") {
+    Vector x1 = net.rest_positions, x2 = net.rest_positions;
+    ScaledIdentityInverse op1, op2;
+    options.line_search.armijo = 1e-4;
+    const SolverSummary plain = solve_lbfgs(obj, x1, op1, options);
+    options.in_solve_refresh = {2, 0.1};
+    const SolverSummary with_policy = solve_lbfgs(obj, x2, op2, options);
+    CHECK(plain.iterations == with_policy.iterations);
+    CHECK((x1 - x2).norm() == 0.0);
+  }
+  SUBCASE("impossible settings are reported by name") {
+    Vector x = net.rest_positions;
+    LaggedHessianInverse<decltype(obj)> op;
+    options.in_solve_refresh.interval = -1;
+    SolverSummary s = solve_lbfgs(obj, x, op, options);
+    CHECK(s.termination == TerminationType::kInvalidOptions);
+    CHECK(s.message.find("refresh interval") != std::string::npos);
+    options.in_solve_refresh = {0, 1.0};
+    s = solve_lbfgs(obj, x, op, options);
+    CHECK(s.termination == TerminationType::kInvalidOptions);
+    CHECK(s.message.find("energy drop") != std::string::npos);
+  }
+}

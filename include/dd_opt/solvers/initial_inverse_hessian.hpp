@@ -12,12 +12,17 @@
 ///                                                 // α₀ = −gᵀp / pᵀBp, or nullptr
 ///     int factorizations() const;
 ///
+/// and, for operators built on a lagged matrix (`RefreshableOperator`),
+///
+///     LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t);
+///
 /// `apply` must map vectors that vanish on fixed DOFs to vectors that vanish on them.
 
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/solvers/descent_loop.hpp"
 
 #include <algorithm>
+#include <concepts>
 #include <string>
 
 namespace dd_opt {
@@ -97,10 +102,45 @@ class FixedMatrixInverse {
   int factorizations_ = 0;
 };
 
-/// When a lagged Hessian is (re)computed.
+/// When a lagged Hessian is (re)computed at the start of a solve.
 enum class HessianRefresh {
   kEverySolve,  ///< at the start point of every solve (default)
   kManual,      ///< only when `refresh()` is called (e.g. at the end of each time step)
+};
+
+/// Refreshes of a lagged operator *inside* one solve, on top of `HessianRefresh`: before the
+/// next direction, at the current iterate, once `interval` iterations have passed since the
+/// last refresh, or once the energy has fallen below (1 − `energy_drop`) × its value at the
+/// last refresh. A static problem that starts far from its minimum (UV maps, deformations)
+/// needs this: the Hessian of the start describes the minimum poorly. The L-BFGS history is
+/// dropped with each refresh. 0 switches a trigger off; both off (the default) is the
+/// original's schedule.
+struct InSolveRefresh {
+  int interval = 0;
+  double energy_drop = 0.0;
+
+  bool enabled() const { return interval > 0 || energy_drop > 0.0; }
+  /// Whether a refresh is due after `iterations` iterations since the last one, at energy `f`
+  /// against `f_at_refresh`.
+  bool due(int iterations, double f, double f_at_refresh) const {
+    if (iterations == 0) return false;
+    return (interval > 0 && iterations >= interval) || (energy_drop > 0.0 && f < (1.0 - energy_drop) * f_at_refresh);
+  }
+  bool validate(std::string* error) const {
+    auto fail = [&](const char* m) {
+      if (error) *error = m;
+      return false;
+    };
+    if (interval < 0) return fail("refresh interval must be >= 0");
+    if (!(energy_drop >= 0.0 && energy_drop < 1.0)) return fail("refresh energy drop must be in [0, 1)");
+    return true;
+  }
+};
+
+/// An operator whose lagged matrix can be recomputed at a given point.
+template <class Op, class P>
+concept RefreshableOperator = requires(Op& op, const P& objective, const Vector& x, PhaseTimes& t) {
+  { op.refresh(objective, x, t) } -> std::same_as<LinearSolverStatus>;
 };
 
 /// H₀ = the PSD-projected Hessian at a lagged point, factorized once per refresh (L-BFGS-H).

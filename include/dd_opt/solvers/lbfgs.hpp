@@ -7,13 +7,15 @@
 /// Per iteration: the two-loop recursion around H₀⁻¹, a descent check (gᵀp < 0; otherwise the
 /// history is dropped and the direction recomputed from H₀⁻¹ alone, then −g), the shared line
 /// search, and the new pair (s, y) stored only if sᵀy > 0. The history is cleared at the start
-/// of every solve.
+/// of every solve, and at every refresh of a lagged operator inside it (`in_solve_refresh`).
 
 #include "dd_opt/solvers/descent_loop.hpp"
 #include "dd_opt/solvers/initial_inverse_hessian.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
+#include <limits>
 
 namespace dd_opt {
 
@@ -28,9 +30,10 @@ struct LbfgsOptions : SolverOptions {
   InitialStep initial_step = InitialStep::kUnit;
   double model_step_min = 0.1;         ///< clamp of the quadratic-model step
   double model_step_max = 1.0;
+  InSolveRefresh in_solve_refresh;     ///< refreshes of a lagged operator inside the solve
 
   bool validate(std::string* error) const {
-    if (!SolverOptions::validate(error)) return false;
+    if (!SolverOptions::validate(error) || !in_solve_refresh.validate(error)) return false;
     auto fail = [&](const char* m) { if (error) *error = m; return false; };
     if (history < 0) return fail("history must be >= 0");
     if (!(model_step_min > 0.0 && model_step_min <= model_step_max)) return fail("need 0 < model_step_min <= model_step_max");
@@ -47,9 +50,21 @@ class LbfgsDirection {
   void begin(const P& objective, const Vector& x, const Vector&, PhaseTimes& t) {
     pairs_.clear();
     prepare_status_ = op_.prepare(objective, x, t);
+    since_refresh_ = 0;
+    energy_at_refresh_ = std::numeric_limits<double>::quiet_NaN();
   }
 
-  DirectionStatus direction(const P&, const Vector&, double, const Vector& g, Vector& p, PhaseTimes& t) {
+  DirectionStatus direction(const P& objective, const Vector& x, double f, const Vector& g, Vector& p,
+                            PhaseTimes& t) {
+    if constexpr (RefreshableOperator<Op, P>) {
+      if (std::isnan(energy_at_refresh_)) energy_at_refresh_ = f;
+      if (options_.in_solve_refresh.due(since_refresh_, f, energy_at_refresh_)) {
+        prepare_status_ = op_.refresh(objective, x, t);
+        pairs_.clear();
+        since_refresh_ = 0;
+        energy_at_refresh_ = f;
+      }
+    }
     if (prepare_status_ != LinearSolverStatus::kSuccess)
       return {false, TerminationType::kLinearSolverFailed,
               "initial inverse Hessian (" + op_.name() + "): " + std::string(to_string(prepare_status_))};
@@ -68,6 +83,7 @@ class LbfgsDirection {
   }
 
   void accepted(const Vector& s, const Vector& y) {
+    ++since_refresh_;
     const double sy = s.dot(y);
     op_.update(s, y);
     if (options_.history == 0 || !(sy > 0.0)) return;
@@ -117,6 +133,8 @@ class LbfgsDirection {
   std::vector<double> alpha_;
   Vector q_, Bp_;
   LinearSolverStatus prepare_status_ = LinearSolverStatus::kNotAnalyzed;
+  int since_refresh_ = 0;          // accepted iterations since the operator was last refreshed
+  double energy_at_refresh_ = 0.0;
 };
 }  // namespace detail
 

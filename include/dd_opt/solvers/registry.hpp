@@ -66,7 +66,8 @@ struct MethodContext {
   /// the caller's stopping test and callback.
   LbfgsOptions options;
   LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
-  /// When lagged Hessians (lbfgs-h, lbfgs-jh, dot) are refreshed.
+  /// When lagged Hessians (lbfgs-h, lbfgs-hi, lbfgs-jh, dot, gsdd) are refreshed: at the start
+  /// of a solve, and inside it (`options.in_solve_refresh`, which every lagged method applies).
   HessianRefresh refresh = HessianRefresh::kEverySolve;
   /// Connectivity of the term to decompose (DOT, block Jacobi), and its DOFs per node.
   std::optional<ElementIncidence> incidence;
@@ -146,7 +147,7 @@ class LbfgsMethod final : public Method<P> {
   SolverSummary solve(Vector& x) override { return solve_lbfgs(objective_, x, op_, options_, name_); }
   void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
   void refresh_at(const Vector& x) override {
-    if constexpr (requires(Op& op, const P& p, const Vector& v, PhaseTimes& t) { op.refresh(p, v, t); }) {
+    if constexpr (RefreshableOperator<Op, P>) {
       PhaseTimes t;
       op_.refresh(objective_, x, t);
     }
@@ -278,6 +279,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           o.callback = c.options.callback;
           o.keep_records = c.options.keep_records;
           o.history = c.options.history;
+          o.in_solve_refresh = c.options.in_solve_refresh;
           DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), o);
@@ -293,6 +295,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
                                                        static_cast<int>(dofs));
           GsddOptions o;
           static_cast<SolverOptions&>(o) = c.options;
+          o.in_solve_refresh = c.options.in_solve_refresh;
           DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver};
           return std::make_unique<detail::GsddMethod<P>>(
               *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));

@@ -227,25 +227,14 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   context.options.stopping.min_iterations = 0;
   context.options.history = options.history;
   context.options.keep_records = true;
+  // Lagged-Hessian methods refresh their matrix as the map travels from its start (the others
+  // have no lagged matrix and ignore this).
+  context.options.in_solve_refresh = {options.refresh_interval, options.refresh_energy_drop};
   Index max_flipped = 0;
-  // Chunked solves of lagged-Hessian methods (below): the energy at the chunk's start, the
-  // iterations before it, and whether the callback ended the chunk for a refresh.
-  double chunk_energy = std::numeric_limits<double>::infinity();
-  int chunk_offset = 0;
-  bool chunk_refresh = false;
-  double drop = 0.0;
   context.options.callback = [&](const IterationRecord& r, const Vector& x) {
     const Eigen::MatrixXd uv = as_uv(x);
     max_flipped = std::max(max_flipped, count_flipped(F, uv));
-    if (options.on_iteration) {
-      IterationRecord shifted = r;
-      shifted.iteration += chunk_offset;
-      options.on_iteration(shifted, uv);
-    }
-    if (drop > 0.0 && r.gradient_norm > target && r.energy < (1.0 - drop) * chunk_energy) {
-      chunk_refresh = true;
-      return CallbackResult::kAbort;
-    }
+    if (options.on_iteration) options.on_iteration(r, uv);
     return CallbackResult::kContinue;
   };
   context.incidence = incidence_of(objective.term<0>(), n);
@@ -285,52 +274,7 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   }
   const auto t1 = std::chrono::steady_clock::now();
   result.setup_time_s = std::chrono::duration<double>(t1 - t0).count();
-  const bool lagged = options.method == "dot" || options.method == "lbfgs-h" || options.method == "lbfgs-hi" ||
-                      options.method == "lbfgs-jh" || options.method == "gsdd";
-  if (!lagged || options.refresh_interval == 0) {
-    result.summary = method->solve(x);
-  } else {
-    // Solves of refresh_interval iterations each, every one refreshing the lagged Hessian at its
-    // start, joined into one summary.
-    SolverSummary& total = result.summary;
-    int done = 0;
-    drop = options.refresh_energy_drop;
-    while (true) {
-      StoppingCriteria stopping = context.options.stopping;
-      stopping.max_iterations = std::min(options.refresh_interval, options.max_iterations - done);
-      method->set_stopping(stopping);
-      chunk_energy = objective.value(x);
-      chunk_offset = done;
-      chunk_refresh = false;
-      SolverSummary part = method->solve(x);
-      // A chunk the callback ended for a refresh is an ordinary end of chunk.
-      if (chunk_refresh && part.termination == TerminationType::kUserAbort) {
-        part.termination = TerminationType::kMaxIterations;
-        part.message.clear();
-      }
-      if (done == 0) {
-        total = part;
-      } else {
-        for (size_t k = 1; k < part.records.size(); ++k) {
-          part.records[k].iteration += done;
-          total.records.push_back(part.records[k]);
-        }
-        total.termination = part.termination;
-        total.message = part.message;
-        total.final_energy = part.final_energy;
-        total.final_gradient_norm = part.final_gradient_norm;
-        total.iterations += part.iterations;
-        total.line_search_evaluations += part.line_search_evaluations;
-        total.factorizations += part.factorizations;
-        total.restarts += part.restarts;
-        total.time += part.time;
-      }
-      done += part.iterations;
-      if (part.termination != TerminationType::kMaxIterations || done >= options.max_iterations) break;
-      if (part.iterations == 0) break;
-    }
-    total.gradient_target = target;
-  }
+  result.summary = method->solve(x);
   result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
 
   result.uv = as_uv(x);

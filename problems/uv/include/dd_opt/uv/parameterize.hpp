@@ -30,8 +30,8 @@
 /// dot, ...). The problem supplies the constant matrix κ·L (L the cotan Laplacian of the rest
 /// frames), with the pinned vertices' rows identity-scaled, for `lbfgs-pd` (Laplacian-initialized
 /// L-BFGS) and for other methods that use `MethodContext::constant_matrix`. Methods with a lagged
-/// Hessian refresh it every `UvOptions::refresh_interval` iterations (a new solve from the
-/// current point); the summary joins those solves into one record of iterations.
+/// Hessian refresh it inside the solve (`InSolveRefresh`, solvers/initial_inverse_hessian.hpp)
+/// every `UvOptions::refresh_interval` iterations and after every `refresh_energy_drop`.
 
 #include <dd_opt/core/types.hpp>
 #include <dd_opt/mesh/mesh.hpp>
@@ -69,11 +69,12 @@ struct UvOptions {
   InitialWeights initial = InitialWeights::kCotan;  ///< kUniform skips the cotan attempt
   /// Methods with a lagged Hessian (dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd) refresh it, and
   /// restart their history, every this many iterations: a UV solve travels far from its start,
-  /// where a Hessian lagged at the start would be a poor model. 0: never (one lagged Hessian).
+  /// where a Hessian lagged at the start would be a poor model. 0: no refresh by count.
   int refresh_interval = 20;
   /// ... and also as soon as the energy has dropped by this fraction since the last refresh
   /// (far from the minimum, where the Hessian changes fast, this refreshes almost every
-  /// iteration; near it, every `refresh_interval`). 0: only by the interval.
+  /// iteration; near it, every `refresh_interval`). 0: no refresh by energy. Both 0: one
+  /// lagged Hessian, at the start.
   double refresh_energy_drop = 0.05;
   /// DOT / lbfgs-jh / gsdd merge overlapping subdomain solutions symmetrically (W = V =
   /// diag(1/√m), an SPD initial operator) rather than by the original's average.
