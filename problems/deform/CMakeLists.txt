@@ -9,7 +9,4 @@ add_library(dd_opt_deform STATIC
 add_library(dd_opt::deform ALIAS dd_opt_deform)
 target_include_directories(dd_opt_deform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(dd_opt_deform PUBLIC cxx_std_20)
-# elastodynamics: the bounding-box slab selection (select_border_slabs) and the opposite-facet
-# measure of the characteristic norm (opposite_facet_norm_sq) are shared with it.
-target_link_libraries(dd_opt_deform PUBLIC dd_opt::dd_opt dd_opt::isotropic dd_opt::mesh dd_opt::elastodynamics
-  nlohmann_json::nlohmann_json)
+target_link_libraries(dd_opt_deform PUBLIC dd_opt::dd_opt dd_opt::isotropic dd_opt::mesh nlohmann_json::nlohmann_json)

@@ -1,6 +1,8 @@
-# problems/mesh: mesh I/O (gmsh MSH, TetGen, OBJ/OFF readers; MSH, OBJ, VTU/PVD writers).
+# problems/mesh: mesh I/O (gmsh MSH, TetGen, OBJ/OFF readers; MSH, OBJ, VTU/PVD writers) and the
+# geometric queries the problems share (border slabs, facet measures).
 add_library(dd_opt_mesh STATIC
   src/boundary.cpp
+  src/geometry.cpp
   src/io_util.cpp
   src/mesh_error.cpp
   src/msh_read.cpp

@@ -1,6 +1,7 @@
 // Animation scripts: handle selection, motion, turning and release logic.
 #include "dd_opt/elastodynamics/animation.hpp"
 #include "dd_opt/elastodynamics/scene.hpp"
+#include "dd_opt/mesh/geometry.hpp"
 
 #include <Eigen/Geometry>
 #include <doctest/doctest.h>
@@ -94,10 +95,10 @@ TEST_CASE("border slabs: x < xmin + r dx (left), x > xmax - r dx (right), increa
   const std::vector<double> xs = {1.0, 0.0, 1.985, 0.019, 0.021, 2.0, 1.979, 0.5, 1.981, 0.001, 1.5};
   Eigen::MatrixXd X(static_cast<Eigen::Index>(xs.size()), 3);
   for (std::size_t i = 0; i < xs.size(); ++i) X.row(static_cast<Eigen::Index>(i)) << xs[i], 0.1 * i, 0.3 * (i % 3);
-  const auto [left, right] = select_border_slabs(X, 0.01);  // limits 0.02 and 1.98
+  const auto [left, right] = dd_opt::mesh::select_border_slabs(X, 0.01);  // limits 0.02 and 1.98
   CHECK(left == std::vector<Index>{1, 3, 9});
   CHECK(right == std::vector<Index>{2, 5, 8});
-  const auto [l2, r2] = select_border_slabs(X, 0.3);  // limits 0.6 and 1.4
+  const auto [l2, r2] = dd_opt::mesh::select_border_slabs(X, 0.3);  // limits 0.6 and 1.4
   CHECK(l2 == std::vector<Index>{1, 3, 4, 7, 9});
   CHECK(r2 == std::vector<Index>{2, 5, 6, 8, 10});
 

@@ -5,11 +5,11 @@
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
 #include "dd_opt/deform/deform.hpp"
-#include "dd_opt/elastodynamics/simulation.hpp"
 #include "dd_opt/isotropic/distortion_models.hpp"
 #include "dd_opt/isotropic/elasticity_models.hpp"
 #include "dd_opt/isotropic/laplacian.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/mesh/geometry.hpp"
 #include "dd_opt/solvers/registry.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
@@ -104,7 +104,7 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   CharacteristicNormInputs cn;
   cn.tolerance = options.tolerance;
   cn.tangent_frobenius_sq = isotropic::rest_tangent_frobenius_sq<d>(model);
-  cn.l_norm_sq = elastodynamics::opposite_facet_norm_sq(rest, elements);
+  cn.l_norm_sq = mesh::opposite_facet_norm_sq(rest, elements);
   cn.num_nodes = n;
   cn.num_fixed_nodes = handles.size();
   cn.time_step = 1.0;

@@ -1,6 +1,6 @@
 #include "dd_opt/deform/handles.hpp"
 
-#include "dd_opt/elastodynamics/animation.hpp"
+#include "dd_opt/mesh/geometry.hpp"
 
 #include <Eigen/Geometry>
 
@@ -206,7 +206,7 @@ Handles handles_from_rules(const Eigen::MatrixXd& rest, const std::vector<SlabRu
     // The original's slab selection works on x; other axes are moved into column 0 for it.
     Eigen::MatrixXd permuted = rest;
     permuted.col(0).swap(permuted.col(rule.axis));
-    const auto [lo, hi] = elastodynamics::select_border_slabs(permuted, rule.ratio);
+    const auto [lo, hi] = mesh::select_border_slabs(permuted, rule.ratio);
     const std::vector<Index>& slab = rule.side == SlabSide::kMin ? lo : hi;
     if (slab.empty()) throw DeformError(where + ": the slab selects no vertex (is the extent along its axis zero?)");
     Eigen::VectorXd c = Eigen::VectorXd::Zero(dim);

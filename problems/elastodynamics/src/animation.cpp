@@ -1,4 +1,5 @@
 #include "dd_opt/elastodynamics/animation.hpp"
+#include "dd_opt/mesh/geometry.hpp"
 
 #include <Eigen/Geometry>
 
@@ -67,20 +68,6 @@ bool script_requires_3d(ScriptKind kind) {
          kind == ScriptKind::kTwistNSNSOld;
 }
 
-std::pair<std::vector<Index>, std::vector<Index>> select_border_slabs(const Eigen::MatrixXd& X, double r) {
-  std::pair<std::vector<Index>, std::vector<Index>> out;
-  if (X.rows() == 0) return out;
-  const double xmin = X.col(0).minCoeff(), xmax = X.col(0).maxCoeff();
-  const double range = xmax - xmin;
-  const double left_below = xmin + r * range, right_above = xmax - r * range;
-  for (Index i = 0; i < static_cast<Index>(X.rows()); ++i) {
-    const double x = X(i, 0);
-    if (x < left_below) out.first.push_back(i);
-    else if (x > right_above) out.second.push_back(i);
-  }
-  return out;
-}
-
 AnimationScript AnimationScript::create(std::string_view name, const Eigen::MatrixXd& rest,
                                         const AnimationOptions& options) {
   auto kind = parse_script_kind(name);
@@ -132,7 +119,7 @@ AnimationScript AnimationScript::create(ScriptKind kind, const Eigen::MatrixXd& 
     } else {
       const double r = options.handle_ratio;
       if (!(r > 0.0 && r < 0.5)) fail(kind, "handle_ratio must be in (0, 0.5), got " + std::to_string(r));
-      std::tie(s.left_, s.right_) = select_border_slabs(rest, r);
+      std::tie(s.left_, s.right_) = mesh::select_border_slabs(rest, r);
     }
     if (s.left_.empty() || s.right_.empty()) fail(kind, "a border slab is empty (is the x-extent zero?)");
   }

@@ -1,4 +1,5 @@
 #include "dd_opt/elastodynamics/simulation.hpp"
+#include "dd_opt/mesh/geometry.hpp"
 
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/elastodynamics/admm_dd.hpp"
@@ -57,23 +58,6 @@ Eigen::VectorXd lumped_masses(const Eigen::MatrixXd& rest, const Eigen::MatrixXi
   return m;
 }
 
-double opposite_facet_norm_sq(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements) {
-  const int d = static_cast<int>(rest.cols());
-  Eigen::VectorXd l = Eigen::VectorXd::Zero(rest.rows());
-  for (Eigen::Index e = 0; e < elements.rows(); ++e) {
-    for (int a = 0; a <= d; ++a) {
-      if (d == 3) {
-        const Eigen::Vector3d p0 = rest.row(elements(e, (a + 1) % 4)).transpose();
-        const Eigen::Vector3d p1 = rest.row(elements(e, (a + 2) % 4)).transpose();
-        const Eigen::Vector3d p2 = rest.row(elements(e, (a + 3) % 4)).transpose();
-        l[elements(e, a)] += 0.5 * (p1 - p0).cross(p2 - p0).norm();
-      } else {
-        l[elements(e, a)] += (rest.row(elements(e, (a + 1) % 3)) - rest.row(elements(e, (a + 2) % 3))).norm();
-      }
-    }
-  }
-  return l.squaredNorm();
-}
 
 namespace {
 
@@ -122,7 +106,7 @@ class SimulationImpl final : public Simulation {
     // CN target (reference §3.5): element 0's material, (n − 1)/n, h⁴.
     CharacteristicNormInputs cn;
     cn.tangent_frobenius_sq = isotropic::rest_tangent_frobenius_sq<d>(model_);
-    cn.l_norm_sq = opposite_facet_norm_sq(rest_, elements_);
+    cn.l_norm_sq = mesh::opposite_facet_norm_sq(rest_, elements_);
     cn.num_nodes = num_nodes();
     cn.num_fixed_nodes = AnimationScript::kReferenceCnFixedNodes;
     cn.time_step = h_;

@@ -7,7 +7,7 @@
 ///    [target_z]` (0-based vertex index, d target coordinates), `#` starts a comment, blank lines
 ///    are skipped — the format of `data/gecko_constraints.txt`;
 ///  * **slab rules** (`handles_from_rules`): the vertices of a bounding-box slab (as the original
-///    DOT scripts select their borders, elastodynamics::select_border_slabs) moved by a rigid
+///    DOT scripts select their borders, mesh::select_border_slabs) moved by a rigid
 ///    transform with optional scaling; `script_rules` gives named presets (stretch, squash,
 ///    shear, bend, twist).
 ///

@@ -178,9 +178,4 @@ class AnimationScript {
   int turns_ = 0;
 };
 
-/// Border slabs of reference §5.1 on `rest_positions`: left = nodes with x < x_min + r·Δx,
-/// right = nodes with x > x_max − r·Δx that are not left; both in increasing node index.
-std::pair<std::vector<Index>, std::vector<Index>> select_border_slabs(const Eigen::MatrixXd& rest_positions,
-                                                                      double handle_ratio);
-
 }  // namespace dd_opt::elastodynamics

@@ -30,9 +30,6 @@ namespace dd_opt::elastodynamics {
 /// the ½, ¼, ¼ split for obtuse triangles) times ρ in 2D.
 Eigen::VectorXd lumped_masses(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, double density);
 
-/// ‖l‖₂² for the CN target: l_v = Σ_{e∋v} area of e's face opposite v (3D) or length of the
-/// edge opposite v (2D).
-double opposite_facet_norm_sq(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements);
 
 /// What one time step did.
 struct FrameRecord {
