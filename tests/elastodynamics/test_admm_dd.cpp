@@ -2,6 +2,8 @@
 // scenes through the simulation, determinism and input checks.
 #include <doctest/doctest.h>
 
+#include "scene_fixtures.hpp"
+
 #include "dd_opt/decomposition/decomposition.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
 #include "dd_opt/elastodynamics/admm_dd.hpp"
@@ -69,25 +71,11 @@ struct GridStep {
   }
 };
 
-Scene grid_scene(const std::string& script) {
-  Scene s;
-  s.mesh.grid_resolution = 200;
-  s.mesh.dimension = 2;
-  s.material.young = 100;
-  s.material.density = 1;
+Scene admm_dd_grid_scene(const std::string& script) {
+  Scene s = test_support::grid_scene(script, "admm-dd");
   s.time.frames = 3;
-  s.script.name = script;
-  s.solver.method = "admm-dd";
-  s.solver.subdomains = 3;
   s.solver.max_iterations = 1000;
   return s;
-}
-
-std::unique_ptr<Simulation> make(const Scene& scene) {
-  Eigen::MatrixXd rest;
-  Eigen::MatrixXi elements;
-  load_scene_mesh(scene, rest, elements);
-  return Simulation::create(scene, rest, elements);
 }
 
 }  // namespace
@@ -189,7 +177,7 @@ TEST_CASE("ADMM-DD with several subdomains converges to PN's minimum") {
 TEST_CASE("ADMM-DD runs 2D grid scenes through the simulation to the CN target") {
   for (const std::string script : {"stretch", "bend", "hang"}) {
     CAPTURE(script);
-    auto sim = make(grid_scene(script));
+    auto sim = test_support::make_simulation(admm_dd_grid_scene(script));
     CHECK(sim->method() == "admm-dd");
     CHECK(sim->element_subdomains().size() == static_cast<size_t>(sim->num_elements()));
     for (int k = 0; k < 3; ++k) {
@@ -209,9 +197,9 @@ TEST_CASE("ADMM-DD runs 2D grid scenes through the simulation to the CN target")
 TEST_CASE("ADMM-DD is deterministic for a given scene, for 1 and 2 threads") {
   auto run = [](int threads) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-    Scene s = grid_scene("bend");
+    Scene s = admm_dd_grid_scene("bend");
     s.solver.subdomains = 4;
-    auto sim = make(s);
+    auto sim = test_support::make_simulation(s);
     std::vector<int> iterations;
     for (int k = 0; k < 2; ++k) iterations.push_back(sim->step().iterations);
     return std::make_pair(Eigen::MatrixXd(sim->positions()), iterations);
@@ -282,7 +270,7 @@ TEST_CASE("ADMM-DD rejects bad options and inputs with clear errors") {
   CHECK(s.message == "gradient_tolerance must be >= 0");
   CHECK(x == step.x0);
   // A scene asking for fewer than one subdomain does not validate.
-  Scene scene = grid_scene("stretch");
+  Scene scene = admm_dd_grid_scene("stretch");
   scene.solver.subdomains = 0;
-  CHECK_THROWS_AS(make(scene), SceneError);
+  CHECK_THROWS_AS(test_support::make_simulation(scene), SceneError);
 }

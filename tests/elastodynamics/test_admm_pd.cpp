@@ -2,6 +2,8 @@
 // gsdd) on elastodynamics scenes.
 #include <doctest/doctest.h>
 
+#include "scene_fixtures.hpp"
+
 #include "dd_opt/elastodynamics/admm_pd.hpp"
 #include "dd_opt/elastodynamics/simulate.hpp"
 #include "dd_opt/elastodynamics/simulation.hpp"
@@ -14,26 +16,6 @@ using namespace dd_opt;
 using namespace dd_opt::elastodynamics;
 
 namespace {
-
-Scene grid_scene(const std::string& script, const std::string& method) {
-  Scene s;
-  s.mesh.grid_resolution = 200;
-  s.mesh.dimension = 2;
-  s.material.young = 100;
-  s.material.density = 1;
-  s.time.frames = 5;
-  s.script.name = script;
-  s.solver.method = method;
-  s.solver.subdomains = 3;
-  return s;
-}
-
-std::unique_ptr<Simulation> make(const Scene& scene) {
-  Eigen::MatrixXd rest;
-  Eigen::MatrixXi elements;
-  load_scene_mesh(scene, rest, elements);
-  return Simulation::create(scene, rest, elements);
-}
 
 template <class Model, int d>
 void check_local_step(const Model& model, double K) {
@@ -81,9 +63,9 @@ TEST_CASE("ADMM-PD's z-update solves the singular-value proximal problem") {
 TEST_CASE("ADMM-PD is offered by the simulation, decreases the gradient and stays finite") {
   for (const std::string script : {"stretch", "bend", "hang", "random"}) {
     CAPTURE(script);
-    Scene s = grid_scene(script, "admm-pd");
+    Scene s = test_support::grid_scene(script, "admm-pd");
     s.solver.max_iterations = 100;
-    auto sim = make(s);
+    auto sim = test_support::make_simulation(s);
     CHECK(sim->method() == "admm-pd");
     for (int k = 0; k < 3; ++k) {
       const FrameRecord r = sim->step();
@@ -107,11 +89,11 @@ TEST_CASE("ADMM-PD is offered by the simulation, decreases the gradient and stay
 }
 
 TEST_CASE("ADMM-PD forces warm start 2") {
-  Scene a = grid_scene("stretch", "admm-pd");
+  Scene a = test_support::grid_scene("stretch", "admm-pd");
   a.solver.max_iterations = 20;
   Scene b = a;
   b.warm_start = 0;
-  auto sa = make(a), sb = make(b);
+  auto sa = test_support::make_simulation(a), sb = test_support::make_simulation(b);
   for (int k = 0; k < 2; ++k) {
     sa->step();
     sb->step();
@@ -126,13 +108,13 @@ TEST_CASE("ADMM-PD approaches the PN solution of the same time step") {
     for (int warmup : {0, 15}) {
       CAPTURE(script);
       CAPTURE(warmup);
-      Scene pn = grid_scene(script, "pn");
+      Scene pn = test_support::grid_scene(script, "pn");
       pn.tolerance.cn = 1e-9;
       pn.time.frames = warmup + 1;
       Scene admm = pn;
       admm.solver.method = "admm-pd";
       admm.solver.max_iterations = 1000;
-      auto sp = make(pn), sa = make(admm);
+      auto sp = test_support::make_simulation(pn), sa = test_support::make_simulation(admm);
       // Both start the compared step from the same (PN-simulated) state.
       for (int k = 0; k < warmup; ++k) REQUIRE(sp->step().converged);
       const std::filesystem::path checkpoint = dir / (script + ".ckpt");
@@ -258,7 +240,7 @@ TEST_CASE("ADMM-PD on the 3D bunny: finite, decreasing gradient, slower than PN"
   s.script.name = "stretch";
   s.solver.method = "admm-pd";
   s.solver.max_iterations = 200;
-  auto sim = make(s);
+  auto sim = test_support::make_simulation(s);
   for (int k = 0; k < 2; ++k) {
     const FrameRecord r = sim->step();
     const SolverSummary& sum = sim->last_summary();
@@ -275,9 +257,9 @@ TEST_CASE("2D grid scenes run with lbfgs-hi and gsdd") {
     for (const std::string script : {"bend", "stretch"}) {
       CAPTURE(method);
       CAPTURE(script);
-      Scene s = grid_scene(script, method);
+      Scene s = test_support::grid_scene(script, method);
       s.time.frames = 3;
-      auto sim = make(s);
+      auto sim = test_support::make_simulation(s);
       CHECK(sim->method() == method);
       for (int k = 0; k < 3; ++k) {
         const FrameRecord r = sim->step();
@@ -300,7 +282,7 @@ TEST_CASE("the 3D bunny runs with lbfgs-hi and gsdd to the CN target") {
     s.script.name = "stretch";
     s.solver.method = method;
     s.solver.subdomains = 4;
-    auto sim = make(s);
+    auto sim = test_support::make_simulation(s);
     for (int k = 0; k < 2; ++k) {
       const FrameRecord r = sim->step();
       INFO(sim->last_summary().brief_report());

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "scene_fixtures.hpp"
+
 #include "dd_opt/elastodynamics/simulate.hpp"
 #include "dd_opt/elastodynamics/simulation.hpp"
 
@@ -9,40 +11,10 @@
 using namespace dd_opt::elastodynamics;
 namespace fs = std::filesystem;
 
-namespace {
-
-const fs::path kBunny = fs::path(DD_OPT_PROJECT_DATA_DIR) / "bunny5K.msh";
-
-Scene bunny_scene(const std::string& script, const std::string& method) {
-  Scene s;
-  s.name = "test";
-  s.mesh.path = kBunny.string();
-  s.mesh.dimension = 3;
-  s.material.model = MaterialModel::kFCR;
-  s.material.young = 1e5;
-  s.material.poisson = 0.4;
-  s.material.density = 1000;
-  s.time.dt = 0.025;
-  s.time.frames = 3;
-  s.script.name = script;
-  s.solver.method = method;
-  s.solver.subdomains = 4;
-  return s;
-}
-
-std::unique_ptr<Simulation> make(const Scene& scene) {
-  Eigen::MatrixXd rest;
-  Eigen::MatrixXi elements;
-  load_scene_mesh(scene, rest, elements);
-  return Simulation::create(scene, rest, elements);
-}
-
-}  // namespace
-
 TEST_CASE("without handles and elastic deformation, free fall follows the predictor exactly") {
-  Scene s = bunny_scene("fall", "dot");
+  Scene s = test_support::bunny_scene("fall", "dot");
   s.time.frames = 4;
-  auto sim = make(s);
+  auto sim = test_support::make_simulation(s);
   const Eigen::MatrixXd x0 = sim->positions();
   for (int k = 1; k <= 4; ++k) {
     const FrameRecord r = sim->step();
@@ -57,10 +29,10 @@ TEST_CASE("without handles and elastic deformation, free fall follows the predic
 }
 
 TEST_CASE("with no gravity and no handles, linear momentum is conserved") {
-  Scene s = bunny_scene("scaleF", "pn");
+  Scene s = test_support::bunny_scene("scaleF", "pn");
   s.gravity.enabled = false;
   s.time.frames = 4;
-  auto sim = make(s);
+  auto sim = test_support::make_simulation(s);
   REQUIRE(sim->num_fixed_nodes() == 0);
   for (int k = 0; k < 4; ++k) {
     const FrameRecord r = sim->step();
@@ -76,8 +48,8 @@ TEST_CASE("with no gravity and no handles, linear momentum is conserved") {
 TEST_CASE("a short bunny5K twist-stretch-squash meets the CN target at every frame with PN and DOT") {
   for (const char* method : {"pn", "dot", "lbfgs-h", "lbfgs-pd"}) {
     CAPTURE(method);
-    Scene s = bunny_scene("twistnsns_old", method);
-    auto sim = make(s);
+    Scene s = test_support::bunny_scene("twistnsns_old", method);
+    auto sim = test_support::make_simulation(s);
     for (int k = 0; k < 3; ++k) {
       const FrameRecord r = sim->step();
       CHECK(r.converged);
@@ -92,7 +64,7 @@ TEST_CASE("a short bunny5K twist-stretch-squash meets the CN target at every fra
 TEST_CASE("two runs give identical results, and a resumed run is bit-identical") {
   const fs::path dir = fs::temp_directory_path() / "dd_opt_test_resume";
   fs::remove_all(dir);
-  Scene s = bunny_scene("twistnsns_old", "dot");
+  Scene s = test_support::bunny_scene("twistnsns_old", "dot");
   s.time.frames = 4;
   SimulateOptions full;
   full.out_dir = dir / "full";
@@ -130,9 +102,9 @@ TEST_CASE("two runs give identical results, and a resumed run is bit-identical")
 
 TEST_CASE("ADMM-DD on a short bunny5K twist-stretch-squash meets the CN target at every frame") {
   // 4 subdomains, the original's 1000-iteration cap; a second run repeats it exactly.
-  Scene s = bunny_scene("twistnsns_old", "admm-dd");
+  Scene s = test_support::bunny_scene("twistnsns_old", "admm-dd");
   s.solver.max_iterations = 1000;
-  auto sim = make(s), again = make(s);
+  auto sim = test_support::make_simulation(s), again = test_support::make_simulation(s);
   for (int k = 0; k < 3; ++k) {
     const FrameRecord r = sim->step();
     INFO(sim->last_summary().brief_report());

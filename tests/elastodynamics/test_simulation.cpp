@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "scene_fixtures.hpp"
+
 #include "dd_opt/elastodynamics/simulate.hpp"
 #include "dd_opt/elastodynamics/simulation.hpp"
 
@@ -8,50 +10,6 @@
 
 using namespace dd_opt::elastodynamics;
 namespace fs = std::filesystem;
-
-namespace {
-
-const fs::path kBunny = fs::path(DD_OPT_PROJECT_DATA_DIR) / "bunny5K.msh";
-
-Scene bunny_scene(const std::string& script, const std::string& method) {
-  Scene s;
-  s.name = "test";
-  s.mesh.path = kBunny.string();
-  s.mesh.dimension = 3;
-  s.material.model = MaterialModel::kFCR;
-  s.material.young = 1e5;
-  s.material.poisson = 0.4;
-  s.material.density = 1000;
-  s.time.dt = 0.025;
-  s.time.frames = 3;
-  s.script.name = script;
-  s.solver.method = method;
-  s.solver.subdomains = 4;
-  return s;
-}
-
-std::unique_ptr<Simulation> make(const Scene& scene) {
-  Eigen::MatrixXd rest;
-  Eigen::MatrixXi elements;
-  load_scene_mesh(scene, rest, elements);
-  return Simulation::create(scene, rest, elements);
-}
-
-/// A small 2D grid scene (the original's `shape grid`).
-Scene grid_scene(const std::string& script, const std::string& method) {
-  Scene s;
-  s.mesh.grid_resolution = 200;
-  s.mesh.dimension = 2;
-  s.material.young = 100;
-  s.material.density = 1;
-  s.time.frames = 5;
-  s.script.name = script;
-  s.solver.method = method;
-  s.solver.subdomains = 3;
-  return s;
-}
-
-}  // namespace
 
 TEST_CASE("lumped masses sum to the total mass, in 2D and 3D") {
   Eigen::MatrixXd tet(4, 3);
@@ -69,9 +27,9 @@ TEST_CASE("lumped masses sum to the total mass, in 2D and 3D") {
 }
 
 TEST_CASE("2D: without handles and elastic deformation, free fall follows the predictor exactly") {
-  Scene s = grid_scene("fall", "dot");
+  Scene s = test_support::grid_scene("fall", "dot");
   s.time.frames = 4;
-  auto sim = make(s);
+  auto sim = test_support::make_simulation(s);
   const Eigen::MatrixXd x0 = sim->positions();
   for (int k = 1; k <= 4; ++k) {
     const FrameRecord r = sim->step();
@@ -85,10 +43,10 @@ TEST_CASE("2D: without handles and elastic deformation, free fall follows the pr
 }
 
 TEST_CASE("2D: with no gravity and no handles, linear momentum is conserved") {
-  Scene s = grid_scene("scaleF", "pn");
+  Scene s = test_support::grid_scene("scaleF", "pn");
   s.gravity.enabled = false;
   s.time.frames = 4;
-  auto sim = make(s);
+  auto sim = test_support::make_simulation(s);
   REQUIRE(sim->num_fixed_nodes() == 0);
   for (int k = 0; k < 4; ++k) {
     const FrameRecord r = sim->step();
@@ -103,8 +61,8 @@ TEST_CASE("2D: with no gravity and no handles, linear momentum is conserved") {
 TEST_CASE("2D grid scenes run with DOT and PN") {
   for (const char* script : {"bend", "stretch", "hang"}) {
     CAPTURE(script);
-    Scene s = grid_scene(script, "dot");
-    auto sim = make(s);
+    Scene s = test_support::grid_scene(script, "dot");
+    auto sim = test_support::make_simulation(s);
     for (int k = 0; k < 5; ++k) CHECK(sim->step().converged);
   }
 }
