@@ -2,7 +2,7 @@
 #   make demo     # installs the Debian packages if needed, builds (release) and runs the demo
 #   make test     # the whole test suite: release build + ctest, then ASan/UBSan build + ctest
 # Other targets: deps, build, build-<preset>, test-<preset> (preset: release, debug, asan),
-# bench, clean. Every target stops at the first failing command with a non-zero status.
+# bench, bench-large, clean. Every target stops at the first failing command with a non-zero status.
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
 .NOTPARALLEL:
@@ -19,8 +19,11 @@ BENCH_SCENES ?= $(DATA_DIR)/dot-scenes/bunny5K_LTSS_DOT.txt \
                 $(DATA_DIR)/dot-scenes/tb2_monkey_mat_dt/monkey18K_TSS_DOT.txt
 BENCH_ARGS ?= --frames 40 --repeats 3 --methods dot,pn,lbfgs-pd,lbfgs-h
 BENCH_CMD ?= ./build/release/apps/dd_opt bench $(BENCH_SCENES) --data-dir $(DATA_DIR) --out bench_out $(BENCH_ARGS)
+# `make bench-large`: the 310K-tet armadillo stretch (bench/README.md), 10 frames, one run.
+BENCH_LARGE_CMD ?= ./build/release/apps/dd_opt bench bench/scenes/armadillo310K_stretch_DOT.txt --data-dir $(DATA_DIR) \
+                   --out bench_large_out --frames 10 --repeats 1 --methods dot,pn,lbfgs-pd,lbfgs-h
 
-.PHONY: deps build demo test bench clean $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
+.PHONY: deps build demo test bench bench-large clean $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
 
 deps:
 	bash scripts/install-deps.sh
@@ -46,6 +49,9 @@ test: test-release test-asan
 
 bench: build-release
 	$(BENCH_CMD)
+
+bench-large: build-release
+	$(BENCH_LARGE_CMD)
 
 clean:
 	rm -rf $(addprefix build/,$(PRESETS))

@@ -143,6 +143,31 @@ TEST_CASE("every original script imports (or names its missing mesh)") {
     CHECK_MESSAGE(methods[m] == 1, m);
 }
 
+TEST_CASE("the bench's own scenes import with their meshes from the shared data set") {
+  require_shared_data();
+  const fs::path bench_scenes = fs::path(DD_OPT_PROJECT_DATA_DIR).parent_path() / "bench" / "scenes";
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(bench_scenes)) {
+    if (entry.path().extension() != ".txt") continue;
+    CAPTURE(entry.path().string());
+    std::vector<std::string> warnings;
+    Scene s;
+    REQUIRE_NOTHROW(s = import_dot_script(entry.path(), tet_dir(), &warnings));
+    CHECK(warnings.empty());
+    CHECK(s.validation_errors().empty());
+    CHECK(fs::exists(s.mesh.path));
+    CHECK(s.solver.method == "dot");
+    ++count;
+  }
+  CHECK(count >= 1);
+  const Scene a = import_dot_script(bench_scenes / "armadillo310K_stretch_DOT.txt", tet_dir());
+  CHECK(fs::path(a.mesh.path).filename() == "armadillo_tetgen310K.msh");
+  CHECK(a.script.name == "stretch");
+  CHECK(a.time.frames == 10);
+  CHECK(a.solver.subdomains == 6);
+  CHECK(a.material.young == 1e5);
+}
+
 TEST_CASE("monkey18K_TSS_DOT imports the documented fields") {
   require_shared_data();
   for (const char* rel : {"tb2_monkey_mat_dt/monkey18K_TSS_DOT.txt", "tb3_LTSS_TSS/monkey18K_TSS_DOT.txt"}) {
