@@ -84,24 +84,21 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
   Vector p = Vector::Zero(x.size());  // kept zero outside the current subdomain
   int stalled = 0;
   constexpr int kMaxStalled = 3;
-  int since_refresh = 0;
-  double energy_at_refresh = f;
+  RefreshSchedule schedule;
   for (int it = 1; book.running(it); ++it) {
     detail::Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
     PhaseTimes& t = rec.time;
-    if (options.in_solve_refresh.due(since_refresh, f, energy_at_refresh)) {
+    if (schedule.due(options.in_solve_refresh, f)) {
       const LinearSolverStatus s = op.refresh(objective, x, t);
-      since_refresh = 0;
-      energy_at_refresh = f;
       if (s != LinearSolverStatus::kSuccess) {
         book.fail(it, rec, iteration_time.seconds(), TerminationType::kLinearSolverFailed,
                   "refresh of the subdomain matrices (" + op.name() + "): " + std::string(to_string(s)));
         break;
       }
     }
-    ++since_refresh;
+    schedule.advance();
     x_before = x;
     const double f_before = f;
     const double g_before_sq = g.squaredNorm();

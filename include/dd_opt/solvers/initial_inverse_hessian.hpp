@@ -137,6 +137,32 @@ struct InSolveRefresh {
   }
 };
 
+/// Where a solve stands in an `InSolveRefresh` schedule: the iterations since the last refresh
+/// and the energy it was made at (the start energy before the first).
+class RefreshSchedule {
+ public:
+  /// Starts the schedule for a new solve.
+  void reset() { iterations_ = 0; }
+  /// Counts an accepted iteration.
+  void advance() { ++iterations_; }
+  /// Whether `rule` asks for a refresh now, at energy `f`; if so the schedule restarts at `f`.
+  /// Before the first iteration it records `f` as the energy drops are measured from.
+  bool due(const InSolveRefresh& rule, double f) {
+    if (iterations_ == 0) {
+      energy_ = f;
+      return false;
+    }
+    if (!rule.due(iterations_, f, energy_)) return false;
+    iterations_ = 0;
+    energy_ = f;
+    return true;
+  }
+
+ private:
+  int iterations_ = 0;
+  double energy_ = 0.0;
+};
+
 /// An operator whose lagged matrix can be recomputed at a given point.
 template <class Op, class P>
 concept RefreshableOperator = requires(Op& op, const P& objective, const Vector& x, PhaseTimes& t) {

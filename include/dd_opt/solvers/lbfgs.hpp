@@ -13,9 +13,7 @@
 #include "dd_opt/solvers/initial_inverse_hessian.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <deque>
-#include <limits>
 
 namespace dd_opt {
 
@@ -50,19 +48,15 @@ class LbfgsDirection {
   void begin(const P& objective, const Vector& x, const Vector&, PhaseTimes& t) {
     pairs_.clear();
     prepare_status_ = op_.prepare(objective, x, t);
-    since_refresh_ = 0;
-    energy_at_refresh_ = std::numeric_limits<double>::quiet_NaN();
+    schedule_.reset();
   }
 
   DirectionStatus direction(const P& objective, const Vector& x, double f, const Vector& g, Vector& p,
                             PhaseTimes& t) {
     if constexpr (RefreshableOperator<Op, P>) {
-      if (std::isnan(energy_at_refresh_)) energy_at_refresh_ = f;
-      if (options_.in_solve_refresh.due(since_refresh_, f, energy_at_refresh_)) {
+      if (schedule_.due(options_.in_solve_refresh, f)) {
         prepare_status_ = op_.refresh(objective, x, t);
         pairs_.clear();
-        since_refresh_ = 0;
-        energy_at_refresh_ = f;
       }
     }
     if (prepare_status_ != LinearSolverStatus::kSuccess)
@@ -83,7 +77,7 @@ class LbfgsDirection {
   }
 
   void accepted(const Vector& s, const Vector& y) {
-    ++since_refresh_;
+    schedule_.advance();
     const double sy = s.dot(y);
     op_.update(s, y);
     if (options_.history == 0 || !(sy > 0.0)) return;
@@ -133,8 +127,7 @@ class LbfgsDirection {
   std::vector<double> alpha_;
   Vector q_, Bp_;
   LinearSolverStatus prepare_status_ = LinearSolverStatus::kNotAnalyzed;
-  int since_refresh_ = 0;          // accepted iterations since the operator was last refreshed
-  double energy_at_refresh_ = 0.0;
+  RefreshSchedule schedule_;
 };
 }  // namespace detail
 
