@@ -19,9 +19,9 @@ BENCH_SCENES ?= $(DATA_DIR)/dot-scenes/bunny5K_LTSS_DOT.txt \
                 $(DATA_DIR)/dot-scenes/tb2_monkey_mat_dt/monkey18K_TSS_DOT.txt
 BENCH_ARGS ?= --frames 40 --repeats 3 --methods dot,pn,lbfgs-pd,lbfgs-h
 BENCH_CMD ?= ./build/release/apps/dd_opt bench $(BENCH_SCENES) --data-dir $(DATA_DIR) --out bench_out $(BENCH_ARGS)
-# `make bench-large`: the 310K-tet armadillo stretch (bench/README.md), 10 frames, one run.
+# `make bench-large`: the 310K-tet armadillo stretch (bench/README.md), 10 frames, medians of 3.
 BENCH_LARGE_CMD ?= ./build/release/apps/dd_opt bench bench/scenes/armadillo310K_stretch_DOT.txt --data-dir $(DATA_DIR) \
-                   --out bench_large_out --frames 10 --repeats 1 --methods dot,pn,lbfgs-pd,lbfgs-h
+                   --out bench_large_out --frames 10 --repeats 3 --methods dot,pn,lbfgs-pd,lbfgs-h
 
 .PHONY: deps build demo test bench bench-large clean $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
 

@@ -364,6 +364,13 @@ TEST_CASE("AQP reaches the PN minimum, in fewer iterations than its unaccelerate
   INFO(aqp.brief_report());
   CHECK(aqp.converged());
   CHECK(aqp.factorizations == 1);
+  // Momentum overshoots on this problem; each step that ends uphill is redone without it, so the
+  // energy still decreases at every iteration (up to the line search's rounding-noise band).
+  CHECK(aqp.restarts > 0);
+  for (size_t k = 1; k < aqp.records.size(); ++k) {
+    INFO("iteration " << k);
+    CHECK(aqp.records[k].energy <= aqp.records[k - 1].energy * (1.0 + 1e-12));
+  }
   CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
 
   options.condition_estimate = 1.0;  // θ = 0: proxy-preconditioned gradient descent

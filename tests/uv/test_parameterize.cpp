@@ -37,7 +37,7 @@ Watched run(const mesh::SurfaceMesh& m, uv::UvOptions o) {
   return w;
 }
 
-void check_run(const Watched& w, const std::string& what, bool monotone = true) {
+void check_run(const Watched& w, const std::string& what) {
   const auto& s = w.result.summary;
   INFO(what << ": " << s.brief_report());
   CHECK(s.converged());
@@ -49,7 +49,7 @@ void check_run(const Watched& w, const std::string& what, bool monotone = true) 
   CHECK(w.result.sigma_min > 0.0);
   // The energy decreases at every iteration (up to the line search's rounding-noise band).
   REQUIRE(s.records.size() == static_cast<size_t>(s.iterations) + 1);
-  for (size_t k = 1; monotone && k < s.records.size(); ++k) {
+  for (size_t k = 1; k < s.records.size(); ++k) {
     INFO("iteration " << k);
     CHECK(s.records[k].energy <= s.records[k - 1].energy * (1.0 + 1e-12));
   }
@@ -102,9 +102,10 @@ TEST_CASE("AQP and Laplacian-initialized L-BFGS use the problem's constant matri
     o.method = method;
     o.tolerance = 1e-5;  // on this mildly curved cap 1e-3 stops within 0.5 % of the minimum
     const Watched w = run(cap, o);
-    // AQP's momentum step is not a monotone method: only its line search from the extrapolated
-    // point decreases the energy.
-    check_run(w, method, method != "aqp");
+    // AQP too decreases the energy at every iteration: an extrapolated step that ends uphill is
+    // redone without momentum.
+    check_run(w, method);
+    if (method == "aqp") CHECK(w.result.summary.restarts > 0);
     energy[method] = w.result.energy_normalized;
   }
   for (const auto& [method, e] : energy) {

@@ -16,9 +16,12 @@
 /// κ = 100 gives 0.818, for ARAP). Half the feasible step keeps y strictly feasible, so a
 /// barrier energy never sees an inverted element at y either.
 ///
-/// The iterates are not monotone in energy (y may be uphill of xₖ); the stopping test is the
-/// shared one, on ∇E(xₖ₊₁), so an AQP iteration costs two gradient evaluations. When the line
-/// search from y fails, the momentum is dropped and the iteration retried from xₖ.
+/// y may be uphill of xₖ, and so may the point the line search accepts from it. Such a step is
+/// discarded and the iteration redone from xₖ without momentum (the shared loop's function
+/// restart, as when the line search from y fails), so E(xₖ₊₁) < E(xₖ) at every iteration:
+/// on non-convex energies unrestarted momentum can climb for hundreds of iterations. The
+/// stopping test is the shared one, on ∇E(xₖ₊₁), so an AQP iteration costs two gradient
+/// evaluations (three when it restarts).
 /// With κ = 1 (θ = 0) AQP is proxy-preconditioned (Sobolev) gradient descent.
 
 #include "dd_opt/solvers/descent_loop.hpp"

@@ -19,9 +19,14 @@
 ///
 /// which may move the line search's base point from x to a feasible y (returning true); the
 /// direction is then computed, and the line search run, at y, and the accepted point is
-/// y + α p. A retry after `restart()` starts from x again, and an extrapolated iteration that
-/// lowers neither the energy nor the gradient norm calls `restart()` (dropping the momentum)
-/// instead of counting towards the stall test.
+/// y + α p. An extrapolated iteration whose accepted point is not below E(x) is discarded: the
+/// momentum is dropped (`restart()`) and the iteration redone from x — the function restart of
+/// O'Donoghue & Candès (2015) — so every method of this loop decreases the energy at every
+/// iteration, accelerated or not. Without it a momentum step on a non-convex energy can trade
+/// energy for gradient norm iteration after iteration and climb.
+///
+/// At most one retry from x is made per iteration, after either that restart or a failed line
+/// search (a direction that is not descent, or no acceptable step) with the history dropped.
 
 #include "dd_opt/line_search/backtracking.hpp"
 #include "dd_opt/objective/objective.hpp"
@@ -96,29 +101,35 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
         }
       }
     }
-    DirectionStatus dir = strategy.direction(objective, *base, base_f, *base_g, p, t);
+    DirectionStatus dir;
     LineSearchResult ls;
-    if (dir.ok) {
-      detail::Stopwatch sw;
-      ls = backtracking_line_search(objective, *base, base_f, *base_g, p, dir.initial_step, options.line_search, x_new);
-      t.line_search += sw.seconds();
-      rec.line_search_evaluations += ls.evaluations;
-      // A direction that is not descent, or along which no step is accepted, gets one retry
-      // from x with the strategy's history dropped.
-      if (!ls.ok() && ls.status != LineSearchStatus::kNoFeasibleStep && strategy.restart()) {
-        rec.restarted = true;
-        ++book.summary.restarts;
-        base = &x;
-        base_g = &g;
-        base_f = f;
-        dir = strategy.direction(objective, x, f, g, p, t);
-        if (dir.ok) {
-          detail::Stopwatch sw2;
-          ls = backtracking_line_search(objective, x, f, g, p, dir.initial_step, options.line_search, x_new);
-          t.line_search += sw2.seconds();
-          rec.line_search_evaluations += ls.evaluations;
-        }
+    double f_new = 0.0;
+    bool finite = true;
+    for (bool retried = false;; retried = true) {
+      dir = strategy.direction(objective, *base, base_f, *base_g, p, t);
+      if (dir.ok) {
+        detail::Stopwatch sw;
+        ls = backtracking_line_search(objective, *base, base_f, *base_g, p, dir.initial_step, options.line_search,
+                                      x_new);
+        t.line_search += sw.seconds();
+        rec.line_search_evaluations += ls.evaluations;
       }
+      if (dir.ok && ls.ok()) {
+        detail::Stopwatch sw;
+        f_new = objective.value_gradient(x_new, g_new);
+        t.gradient += sw.seconds();
+        finite = std::isfinite(f_new) && g_new.allFinite();
+      }
+      // Retry from x, with the strategy's history dropped, when the line search failed for a
+      // reason other than infeasibility, or when an extrapolated step ended uphill of x.
+      const bool search_failed = dir.ok && !ls.ok() && ls.status != LineSearchStatus::kNoFeasibleStep;
+      const bool uphill = dir.ok && ls.ok() && finite && base != &x && !(f_new < f);
+      if (retried || !(search_failed || uphill) || !strategy.restart()) break;
+      rec.restarted = true;
+      ++book.summary.restarts;
+      base = &x;
+      base_g = &g;
+      base_f = f;
     }
     if (!dir.ok) {
       book.fail(it, rec, iteration_time.seconds(), dir.failure, dir.message);
@@ -129,13 +140,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       break;
     }
     rec.directional_derivative = base_g->dot(p);
-    double f_new;
-    {
-      detail::Stopwatch sw;
-      f_new = objective.value_gradient(x_new, g_new);
-      t.gradient += sw.seconds();
-    }
-    if (!std::isfinite(f_new) || !g_new.allFinite()) {
+    if (!finite) {
       book.fail(it, rec, iteration_time.seconds(), TerminationType::kNonFiniteValue,
                 "the gradient at an accepted point is not finite");
       break;
@@ -147,11 +152,8 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
     }
     rec.step = ls.step;
     rec.step_norm = base == &x ? ls.step * p.norm() : (x_new - x).norm();
-    const bool progress = f_new < f || g_new.squaredNorm() < g.squaredNorm();
-    if (progress)
+    if (f_new < f || g_new.squaredNorm() < g.squaredNorm())
       stalled = 0;
-    else if (base != &x)
-      strategy.restart();  // an extrapolation that overshot: drop the momentum, not a stall
     else
       ++stalled;
     x.swap(x_new);
