@@ -34,6 +34,9 @@ struct UvArgs {
   int max_iterations = 20000;
   int threads = 0;
   int subdomains = 0;
+  int overlap = -1;
+  std::string coarse = "affine";
+  std::string hessian = "projected";
   int refresh_interval = 20;
   double refresh_drop = 0.05;
   std::string merge = "symmetric";
@@ -58,6 +61,11 @@ int run_uv(const UvArgs& a) {
   o.tolerance = a.tolerance;
   o.max_iterations = a.max_iterations;
   o.subdomains = a.subdomains;
+  o.overlap_layers = a.overlap;
+  o.coarse_space = uv::parse_coarse_space(a.coarse);
+  if (a.hessian != "projected" && a.hessian != "secant")
+    throw std::invalid_argument("--hessian must be projected or secant, got \"" + a.hessian + "\"");
+  o.hessian = a.hessian == "secant" ? uv::UvHessian::kSecant : uv::UvHessian::kProjected;
   o.refresh_interval = a.refresh_interval;
   o.refresh_energy_drop = a.refresh_drop;
   if (a.merge != "symmetric" && a.merge != "average")
@@ -147,6 +155,8 @@ int run_uv(const UvArgs& a) {
       rec.push_back({{"iteration", it.iteration},
                      {"energy_normalized", it.energy / area},
                      {"gradient_norm", it.gradient_norm},
+                     {"step", it.step},
+                     {"line_search_evaluations", it.line_search_evaluations},
                      {"time_s", t}});
     }
   }
@@ -189,8 +199,19 @@ void add_uv_command(CLI::App& app) {
   cmd->add_option("--summary", args.summary, "summary JSON path (default: summary.json next to the output OBJ)");
   cmd->add_option("--threads", args.threads, "worker threads (default: all cores)")->check(CLI::PositiveNumber);
   cmd->add_option("--subdomains", args.subdomains,
-                  "subdomains for dot / lbfgs-jh / gsdd (default: one per worker thread, at least 2)")
+                  "subdomains for dot / lbfgs-jh / gsdd (default: one per " + std::to_string(uv::kVerticesPerSubdomain) +
+                      " vertices)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--overlap", args.overlap,
+                  "dot / gsdd: rings of triangles each subdomain is widened by (default " +
+                      std::to_string(uv::kDefaultOverlapLayers) + "; 0: only the cut's vertices are shared)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--coarse", args.coarse,
+                  "dot: coarse level of the decomposed operator, the subdomains' affine (default), rigid or no (none) "
+                  "motions");
+  cmd->add_option("--hessian", args.hessian,
+                  "PSD Hessian of the second-order methods: projected (the analytic PSD projection; default) or "
+                  "secant (SLIM's proxy stiffness)");
   cmd->add_option("--refresh-interval", args.refresh_interval,
                   "dot / lbfgs-h / lbfgs-hi / lbfgs-jh / gsdd: refresh the lagged Hessian every N iterations (default 20; "
                   "0: never)")

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
+
 #include "dd_opt/decomposition/dot.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 #include "spring_net.hpp"
@@ -133,6 +135,141 @@ TEST_CASE("DOT converges to the PN minimum and is deterministic") {
   const SolverSummary s = solve_lbfgs(obj, x, jh, options, "L-BFGS-JH");
   CHECK(s.converged());
   CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+}
+
+TEST_CASE("a grown overlap widens the subdomains and keeps a partition of unity") {
+  SpringNet net(16, 12);
+  const ElementIncidence inc = incidence_of(net.springs, net.num_nodes());
+  const auto parts = MetisPartitioner().partition_elements(inc, 4);
+  const Decomposition minimal = Decomposition::overlapping(inc, parts, 4, 2);
+  // Minimal overlap: the weights are 1/multiplicity.
+  for (const Subdomain& sd : minimal.subdomains)
+    for (size_t k = 0; k < sd.nodes.size(); ++k) CHECK(sd.weights[k] == 1.0 / minimal.multiplicity[sd.nodes[k]]);
+  Index previous_interface = minimal.num_interface_nodes();
+  for (int layers : {1, 2, 4}) {
+    CAPTURE(layers);
+    Decomposition grown = minimal;
+    grown.grow_overlap(inc, layers);
+    CHECK(grown.num_interface_nodes() > previous_interface);
+    previous_interface = grown.num_interface_nodes();
+    std::vector<double> sum(net.num_nodes(), 0.0);
+    for (Index s = 0; s < 4; ++s) {
+      const Subdomain& sd = grown.subdomains[s];
+      CHECK(sd.elements == minimal.subdomains[s].elements);
+      CHECK(std::is_sorted(sd.nodes.begin(), sd.nodes.end()));
+      CHECK(std::includes(sd.nodes.begin(), sd.nodes.end(), minimal.subdomains[s].nodes.begin(),
+                          minimal.subdomains[s].nodes.end()));
+      REQUIRE(sd.dofs.size() == 2 * sd.nodes.size());
+      for (size_t k = 0; k < sd.nodes.size(); ++k) {
+        CHECK(sd.weights[k] > 0.0);
+        sum[sd.nodes[k]] += sd.weights[k];
+      }
+    }
+    for (double w : sum) CHECK(w == doctest::Approx(1.0).epsilon(1e-14));
+    // A node that only one subdomain holds keeps weight 1.
+    for (const Subdomain& sd : grown.subdomains)
+      for (size_t k = 0; k < sd.nodes.size(); ++k)
+        if (grown.multiplicity[sd.nodes[k]] == 1) CHECK(sd.weights[k] == 1.0);
+  }
+  // Enough layers reach every node from every subdomain.
+  Decomposition everything = minimal;
+  everything.grow_overlap(inc, 100);
+  for (const Subdomain& sd : everything.subdomains) CHECK(static_cast<Index>(sd.nodes.size()) == net.num_nodes());
+  Decomposition bad = minimal;
+  CHECK_THROWS_AS(bad.grow_overlap(inc, -1), std::invalid_argument);
+}
+
+TEST_CASE("with subdomains covering the whole mesh, the averaged merge is the exact inverse") {
+  SpringNet net(9, 7);
+  auto obj = make_problem(net);
+  const ElementIncidence inc = incidence_of(net.springs, net.num_nodes());
+  Decomposition d = Decomposition::overlapping(inc, MetisPartitioner().partition_elements(inc, 3), 3, 2);
+  d.grow_overlap(inc, 100);
+  DecomposedInverseOptions dopt;
+  dopt.merge = MergeWeighting::kAverage;
+  DecomposedInverse<decltype(obj)> op(obj, d, dopt);
+  Vector x = net.rest_positions * 1.05;
+  PhaseTimes t;
+  REQUIRE(op.refresh(obj, x, t) == LinearSolverStatus::kSuccess);
+  Vector q = Vector::LinSpaced(obj.num_dofs(), -1.0, 2.0);
+  for (Index i = 0; i < obj.num_dofs(); ++i)
+    if (obj.fixed_dofs()[i]) q[i] = 0.0;
+  Vector r, Hr;
+  op.apply(q, r, t);
+  symmetric_lower_multiply(op.lagged_hessian(), r, Hr);  // Σᵢ χᵢ H⁻¹ q = H⁻¹ q
+  CHECK((Hr - q).norm() <= 1e-10 * q.norm());
+}
+
+namespace {
+/// Spring net pulled by a weak spring to a far target: nearly static (the pull is 10⁻⁴ of the
+/// springs), so nothing but the decomposition's coupling carries the load across subdomains.
+auto make_static_problem(const SpringNet& net) {
+  ElementObjective obj(net.num_nodes(), net.pull(1e-3, 20.0, -60.0), net.springs);
+  obj.set_fixed_dofs(net.top_row_fixed());
+  return obj;
+}
+Eigen::MatrixXd translations(Index num_nodes) {
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(2 * num_nodes, 2);
+  for (Index v = 0; v < num_nodes; ++v) B(2 * v, 0) = B(2 * v + 1, 1) = 1.0;
+  return B;
+}
+}  // namespace
+
+TEST_CASE("DOT's coarse level: symmetric positive definite, zero on fixed DOFs, fewer iterations on a static problem") {
+  SpringNet net(24, 16);
+  auto obj = make_static_problem(net);
+  Vector x_pn = net.rest_positions;
+  ProjectedNewtonOptions pn;
+  pn.stopping.gradient_tolerance = 1e-9;
+  REQUIRE(solve_projected_newton(obj, x_pn, pn).converged());
+
+  DecomposedInverseOptions one_level;
+  one_level.merge = MergeWeighting::kSymmetric;
+  DecomposedInverseOptions two_level = one_level;
+  two_level.coarse_basis = translations(net.num_nodes());
+
+  // The operator itself.
+  {
+    auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{8}, two_level);
+    PhaseTimes t;
+    REQUIRE(op.refresh(obj, net.rest_positions, t) == LinearSolverStatus::kSuccess);
+    CHECK(op.stats().coarse_dimension == 16);
+    Vector a = Vector::LinSpaced(obj.num_dofs(), -1.0, 1.0).array().sin();
+    Vector b = Vector::LinSpaced(obj.num_dofs(), 0.0, 7.0).array().cos();
+    for (Index i = 0; i < obj.num_dofs(); ++i)
+      if (obj.fixed_dofs()[i]) a[i] = b[i] = 0.0;
+    Vector Ma, Mb;
+    op.apply(a, Ma, t);
+    op.apply(b, Mb, t);
+    CHECK(a.dot(Mb) == doctest::Approx(b.dot(Ma)).epsilon(1e-10));
+    CHECK(a.dot(Ma) > 0.0);
+    for (Index i = 0; i < obj.num_dofs(); ++i)
+      if (obj.fixed_dofs()[i]) CHECK(Ma[i] == 0.0);
+  }
+
+  LbfgsOptions options = dot_default_options();
+  options.stopping.gradient_tolerance = 1e-7;
+  options.stopping.max_iterations = 5000;
+  int iterations[2] = {0, 0};
+  for (int level = 0; level < 2; ++level) {
+    CAPTURE(level);
+    Vector x = net.rest_positions, x_again = net.rest_positions;
+    auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{8}, level ? two_level : one_level);
+    auto op_again = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{8}, level ? two_level : one_level);
+    const SolverSummary s = solve_lbfgs(obj, x, op, options, "DOT");
+    const SolverSummary s_again = solve_lbfgs(obj, x_again, op_again, options, "DOT");
+    INFO(s.brief_report());
+    REQUIRE(s.converged());
+    CHECK((x - x_again).norm() == 0.0);
+    CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-5);
+    iterations[level] = s.iterations;
+  }
+  MESSAGE("static spring net, 8 subdomains: one level ", iterations[0], " iterations, two levels ", iterations[1]);
+  CHECK(3 * iterations[1] < 2 * iterations[0]);
+
+  DecomposedInverseOptions wrong = one_level;
+  wrong.coarse_basis = Eigen::MatrixXd::Ones(3, 1);
+  CHECK_THROWS_AS(make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{8}, wrong), std::invalid_argument);
 }
 
 #include "dd_opt/solvers/registry.hpp"

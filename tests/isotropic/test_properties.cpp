@@ -219,6 +219,37 @@ TEST_CASE("analytic eigensystems of distortion-reference a.3") {
   check_same_spectrum(tangent_spectrum<SymmetricDirichlet, 3>({}, Vec<3>::Ones(), rng), {8, 8, 8, 8, 8, 8, 0, 0, 0});
 }
 
+TEST_CASE("the secant (SLIM) projection: slope from rest, one step to sigma = 1, fallback off unit minima") {
+  Rng rng(7);
+  for (int k = 0; k < 30; ++k) {
+    const Vec<2> s(rng.uniform(1e-3, 3.0), rng.uniform(1e-3, 3.0));
+    const SymmetricDirichlet sd;
+    const SigmaSpaceHessian<2> S = sigma_space_hessian<2>(sd, s, Projection::kSecant);
+    const Vec<2> g = sd.dpsi<2>(s);
+    for (int i = 0; i < 2; ++i) {
+      CHECK(S.scaling(i, i) > 0.0);
+      // The model's Newton step in σ lands on the rest value.
+      CHECK(s[i] - g[i] / S.scaling(i, i) == doctest::Approx(1.0).epsilon(1e-9));
+    }
+    CHECK(S.scaling(0, 1) == 0.0);
+    CHECK(S.flip[0] == doctest::Approx(0.5 * (S.scaling(0, 0) + S.scaling(1, 1))));
+    CHECK(S.twist[0] == S.flip[0]);
+    // ARAP's ψ' is linear in σ: the secant is its exact scaling block.
+    const SigmaSpaceHessian<2> A = sigma_space_hessian<2>(Arap{}, s, Projection::kSecant);
+    CHECK(A.scaling(0, 0) == doctest::Approx(2.0));
+    CHECK(A.scaling(1, 1) == doctest::Approx(2.0));
+    // MIPS is minimal at σ₁ = σ₂, not at 1: the secant is not positive there and the clamp is used.
+    const Vec<2> m(0.5 + k * 0.05, 1.7);
+    const SigmaSpaceHessian<2> M = sigma_space_hessian<2>(Mips{}, m, Projection::kSecant);
+    const SigmaSpaceHessian<2> C = sigma_space_hessian<2>(Mips{}, m, Projection::kClampNegative);
+    CHECK((M.scaling - C.scaling).norm() == 0.0);
+    CHECK(M.twist[0] == C.twist[0]);
+  }
+  // At σ = 1 the scaling block is SD's exact ψ'' = 8.
+  const SigmaSpaceHessian<2> R = sigma_space_hessian<2>(SymmetricDirichlet{}, Vec<2>::Ones(), Projection::kSecant);
+  CHECK(R.scaling(0, 0) == doctest::Approx(8.0));
+}
+
 TEST_CASE("FCR and SNH against DOT's formulas (dot-reference 2.2-2.4)") {
   Rng rng(55);
   const double mu = 1.1, lambda = 3.2;

@@ -198,6 +198,34 @@ TEST_CASE("SimplexEnergy in ElementObjective: gradient, PSD Hessian, translation
   CHECK(report.ok());
 }
 
+TEST_CASE("SimplexEnergy with the secant Hessian: PSD, translation kernel, same value and gradient") {
+  Rng rng(23);
+  BoxMesh mesh(2, 2, 2);
+  SimplexEnergy<SymmetricDirichlet, 3> secant(mesh.V, mesh.T, SymmetricDirichlet{});
+  const SimplexEnergy<SymmetricDirichlet, 3> projected = secant;
+  secant.set_hessian_projection(Projection::kSecant);
+  CHECK(secant.hessian_projection() == Projection::kSecant);
+  CHECK_THROWS_AS(secant.set_hessian_projection(Projection::kNone), std::invalid_argument);
+  const dd_opt::Index n = static_cast<dd_opt::Index>(mesh.V.rows());
+  dd_opt::ElementObjective a(n, secant), b(n, projected);
+  dd_opt::Vector x(3 * n);
+  for (dd_opt::Index v = 0; v < n; ++v)
+    x.segment<3>(3 * v) = mesh.V.row(v).transpose() + 0.05 * Vec<3>(rng.uniform(), rng.uniform(), rng.uniform());
+  dd_opt::Vector ga, gb;
+  dd_opt::SparseMatrix Ha, Hb;
+  CHECK(a.value_gradient_hessian(x, ga, Ha) == b.value_gradient_hessian(x, gb, Hb));
+  CHECK((ga - gb).norm() == 0.0);
+  const Eigen::MatrixXd Hd = Eigen::MatrixXd(dd_opt::symmetric_from_lower(Ha));
+  CHECK((Hd - Eigen::MatrixXd(dd_opt::symmetric_from_lower(Hb))).norm() > 1e-6 * Hd.norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hd);
+  CHECK(eig.eigenvalues().minCoeff() >= -1e-10 * eig.eigenvalues().maxCoeff());
+  for (int k = 0; k < 3; ++k) {
+    dd_opt::Vector t = dd_opt::Vector::Zero(3 * n);
+    for (dd_opt::Index v = 0; v < n; ++v) t[3 * v + k] = 1.0;
+    CHECK((Hd * t).norm() <= 1e-10 * Hd.norm());
+  }
+}
+
 TEST_CASE("SimplexEnergy with a barrier model in ElementObjective: feasible step and +inf outside") {
   Rng rng(23);
   BoxMesh mesh(2, 1, 1);

@@ -76,6 +76,44 @@ TEST_CASE("cat: PN, DOT, L-BFGS and Laplacian-initialized L-BFGS reach the CN ta
   }
 }
 
+TEST_CASE("cat: partitioned DOT (coarse levels, grown overlap) and the secant Hessian reach PN's minimum") {
+  const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
+  uv::UvOptions reference;
+  reference.method = "pn";
+  reference.tolerance = 1e-4;
+  const double e_pn = run(cat, reference).result.energy_normalized;
+  struct Variant {
+    std::string name, method;
+    int subdomains, overlap;
+    uv::CoarseSpace coarse;
+    uv::UvHessian hessian;
+  };
+  const std::vector<Variant> variants = {
+      {"dot 4 one-level", "dot", 4, 0, uv::CoarseSpace::kNone, uv::UvHessian::kProjected},
+      {"dot 4 rigid", "dot", 4, 0, uv::CoarseSpace::kRigid, uv::UvHessian::kProjected},
+      {"dot 4 affine", "dot", 4, 0, uv::CoarseSpace::kAffine, uv::UvHessian::kProjected},
+      {"dot 4 affine overlap 2", "dot", 4, 2, uv::CoarseSpace::kAffine, uv::UvHessian::kProjected},
+      {"pn secant", "pn", 0, -1, uv::CoarseSpace::kAffine, uv::UvHessian::kSecant},
+      {"dot secant", "dot", 0, -1, uv::CoarseSpace::kAffine, uv::UvHessian::kSecant},
+  };
+  for (const Variant& v : variants) {
+    uv::UvOptions o;
+    o.method = v.method;
+    o.subdomains = v.subdomains;
+    o.overlap_layers = v.overlap;
+    o.coarse_space = v.coarse;
+    o.hessian = v.hessian;
+    o.tolerance = 1e-4;
+    const Watched w = run(cat, o);
+    check_run(w, v.name);
+    if (v.subdomains > 0) CHECK(w.result.subdomains == v.subdomains);
+    // 1e-3 as for the other methods: the free-boundary SD energy is not convex, and the rigid
+    // coarse level ends in a neighbouring minimum 5e-4 above PN's.
+    INFO(v.name << " " << w.result.energy_normalized << " vs pn " << e_pn);
+    CHECK(std::abs(w.result.energy_normalized - e_pn) <= 1e-3 * e_pn);
+  }
+}
+
 TEST_CASE("every energy minimizes without flips on a generated cap") {
   const mesh::SurfaceMesh cap = uv_test::spherical_cap(10, 10);
   for (const std::string name : {"symmetric-dirichlet", "arap", "mips", "amips"}) {
@@ -185,6 +223,12 @@ TEST_CASE("unknown names and impossible options are clear errors") {
   o = {};
   o.tolerance = std::nan("");
   CHECK_THROWS_AS(uv::parameterize(cap, o), std::invalid_argument);
+  o = {};
+  o.overlap_layers = -2;
+  CHECK_THROWS_WITH_AS(uv::parameterize(cap, o), doctest::Contains("overlap_layers"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(uv::parse_coarse_space("linear"), doctest::Contains("unknown coarse space \"linear\""),
+                       std::invalid_argument);
+  CHECK(uv::parse_coarse_space(uv::to_string(uv::CoarseSpace::kRigid)) == uv::CoarseSpace::kRigid);
   mesh::SurfaceMesh closed;
   closed.vertices.resize(4, 3);
   closed.vertices << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;

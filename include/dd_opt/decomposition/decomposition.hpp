@@ -28,6 +28,10 @@ struct Subdomain {
   std::vector<Index> elements;  ///< elements of the partitioned term (empty for node partitions)
   std::vector<Index> nodes;     ///< global node indices, increasing
   std::vector<Index> dofs;      ///< global DOF indices, increasing (nodes × DOFs per node)
+  /// Partition of unity on `nodes` (same order): Σ over the subdomains holding a node of its
+  /// weight is 1. 1/multiplicity unless the overlap was grown, where it decays to zero towards
+  /// the subdomain's outer boundary (`Decomposition::grow_overlap`).
+  std::vector<double> weights;
 };
 
 struct Decomposition {
@@ -74,6 +78,83 @@ struct Decomposition {
     return d;
   }
 
+  /// Widens every subdomain by `layers` rings of elements: each layer adds the nodes of every
+  /// element that touches one of the subdomain's nodes. `Subdomain::elements` keeps the owned
+  /// (non-overlapping) elements; the node and DOF sets grow, and with them the principal
+  /// submatrices and the multiplicities. Zero layers is the minimal overlap of an element
+  /// partition (the original DOT: only the cut's nodes are shared).
+  ///
+  /// The partition of unity becomes smooth: a node in ring ℓ of subdomain i (ℓ = 0 for the nodes
+  /// of its own elements) gets the raw weight 1 − ℓ/(layers + 1), normalized over the subdomains
+  /// holding it. Each subdomain solve sees the rest of the mesh as clamped at its outer
+  /// boundary; the decaying weight keeps that artificial clamp out of the merged direction,
+  /// where a kink would otherwise limit the step (e.g. by the non-inverting step bound).
+  void grow_overlap(const ElementIncidence& inc, int layers) {
+    if (layers < 0) throw std::invalid_argument("Decomposition: overlap layers must be >= 0");
+    if (layers == 0) return;
+    if (inc.num_nodes != num_nodes) throw std::invalid_argument("Decomposition: incidence does not match the nodes");
+    // node -> incident elements (CSR)
+    std::vector<Index> first(static_cast<size_t>(num_nodes) + 1, 0), adjacent;
+    for (Index v : inc.nodes) ++first[v + 1];
+    for (Index v = 0; v < num_nodes; ++v) first[v + 1] += first[v];
+    adjacent.resize(inc.nodes.size());
+    {
+      std::vector<Index> fill(first.begin(), first.end() - 1);
+      for (Index e = 0; e < inc.num_elements(); ++e)
+        for (Index k = inc.offsets[e]; k < inc.offsets[e + 1]; ++k) adjacent[fill[inc.nodes[k]]++] = e;
+    }
+    std::vector<std::vector<Index>> ring(subdomains.size());  // per subdomain, per node (in order)
+    tbb::parallel_for(Index(0), num_subdomains(), [&](Index s) {
+      std::vector<Index>& nodes = subdomains[s].nodes;
+      std::vector<Index>& rings = ring[s];
+      std::vector<char> in(num_nodes, 0), element_seen(inc.num_elements(), 0);
+      for (Index v : nodes) in[v] = 1;
+      rings.assign(nodes.size(), 0);
+      std::vector<Index> frontier = nodes;
+      for (int layer = 0; layer < layers && !frontier.empty(); ++layer) {
+        std::vector<Index> added;
+        for (Index v : frontier)
+          for (Index k = first[v]; k < first[v + 1]; ++k) {
+            const Index e = adjacent[k];
+            if (element_seen[e]) continue;
+            element_seen[e] = 1;
+            for (Index j = inc.offsets[e]; j < inc.offsets[e + 1]; ++j) {
+              const Index u = inc.nodes[j];
+              if (!in[u]) {
+                in[u] = 1;
+                added.push_back(u);
+              }
+            }
+          }
+        nodes.insert(nodes.end(), added.begin(), added.end());
+        rings.insert(rings.end(), added.size(), layer + 1);
+        frontier = std::move(added);
+      }
+      // sort nodes, carrying their rings along
+      std::vector<Index> order(nodes.size());
+      for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<Index>(k);
+      std::sort(order.begin(), order.end(), [&](Index x, Index y) { return nodes[x] < nodes[y]; });
+      std::vector<Index> sorted_nodes(nodes.size()), sorted_rings(nodes.size());
+      for (size_t k = 0; k < order.size(); ++k) {
+        sorted_nodes[k] = nodes[order[k]];
+        sorted_rings[k] = rings[order[k]];
+      }
+      nodes = std::move(sorted_nodes);
+      rings = std::move(sorted_rings);
+    });
+    finish();
+    std::vector<double> total(num_nodes, 0.0);
+    for (Index s = 0; s < num_subdomains(); ++s) {
+      Subdomain& sd = subdomains[s];
+      for (size_t k = 0; k < sd.nodes.size(); ++k) {
+        sd.weights[k] = 1.0 - static_cast<double>(ring[s][k]) / (layers + 1);
+        total[sd.nodes[k]] += sd.weights[k];
+      }
+    }
+    for (Subdomain& sd : subdomains)
+      for (size_t k = 0; k < sd.nodes.size(); ++k) sd.weights[k] /= total[sd.nodes[k]];
+  }
+
   /// From a node partition: node parts in [0, num_parts), no overlap.
   static Decomposition non_overlapping(Index num_nodes, const std::vector<Index>& node_part, Index num_parts,
                                        int dofs_per_node) {
@@ -106,6 +187,10 @@ struct Decomposition {
         ++multiplicity[s.nodes[k]];
         for (int c = 0; c < dofs_per_node; ++c) s.dofs[k * dofs_per_node + c] = s.nodes[k] * dofs_per_node + c;
       }
+    }
+    for (Subdomain& s : subdomains) {
+      s.weights.resize(s.nodes.size());
+      for (size_t k = 0; k < s.nodes.size(); ++k) s.weights[k] = 1.0 / static_cast<double>(multiplicity[s.nodes[k]]);
     }
   }
 };

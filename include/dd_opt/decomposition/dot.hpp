@@ -8,10 +8,11 @@
 ///     H₀⁻¹ q = Σᵢ Pᵢᵀ Wᵢ Hᵢ⁻¹ Vᵢ Pᵢ q
 ///
 /// where Pᵢ restricts to subdomain i's DOFs, Hᵢ = Pᵢ H Pᵢᵀ is the principal submatrix of the
-/// lagged, PSD-projected global Hessian H, and the weights come from the node multiplicities
-/// m_v: `kAverage` (the original) uses Vᵢ = I, Wᵢ = diag(1/m_v) — the merge by averaging, not
-/// symmetric; `kSymmetric` uses Vᵢ = Wᵢ = diag(1/√m_v), which makes H₀⁻¹ symmetric positive
-/// definite, so every L-BFGS direction is a descent direction.
+/// lagged, PSD-projected global Hessian H, and the weights come from the decomposition's
+/// partition of unity χᵢ (`Subdomain::weights`; 1/m_v for the multiplicity m_v of a node unless
+/// the overlap was grown): `kAverage` (the original) uses Vᵢ = I, Wᵢ = diag(χᵢ) — the merge by
+/// averaging, not symmetric; `kSymmetric` uses Vᵢ = Wᵢ = diag(√χᵢ), which makes H₀⁻¹
+/// symmetric positive definite, so every L-BFGS direction is a descent direction.
 ///
 /// Work per solve: H at the lagged point is assembled once, gathered into the subdomain
 /// matrices, and all subdomains are factorized in parallel (symbolic analysis only the first
@@ -29,7 +30,10 @@
 #include "dd_opt/solvers/initial_inverse_hessian.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <atomic>
+#include <cstdint>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -48,11 +52,27 @@ struct DecomposedInverseOptions {
   HessianRefresh refresh = HessianRefresh::kEverySolve;
   MergeWeighting merge = MergeWeighting::kAverage;
   LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
+  /// Near-kernel vectors (num_dofs × k, may be empty) for a coarse level: each subdomain i
+  /// contributes the columns χᵢ ⊙ b_k (its partition of unity times each vector, zero on fixed
+  /// DOFs), Z collects them, E = ZᵀHZ, and the one-level operator M becomes the balanced
+  /// two-level one
+  ///
+  ///     H₀⁻¹ = Z E⁺ Zᵀ + (I − Z E⁺ Zᵀ H) M (I − H Z E⁺ Zᵀ),
+  ///
+  /// exact on span Z, symmetric positive definite when M is, and equal to H⁻¹ when M is
+  /// (one subdomain), so it never double-counts what the subdomains already solve. Without it
+  /// (the original) nothing couples the subdomains but the overlap, and a static problem's
+  /// global modes (a subdomain translating or rotating relative to the rest) are left to the
+  /// L-BFGS history. Typical: the rigid (or affine) motions of the nodes. Costs per refresh
+  /// H·Z and a k·(subdomains) dense eigendecomposition; per application two products with
+  /// H·Z and Z.
+  Eigen::MatrixXd coarse_basis;
 };
 
 /// Counters and times of the decomposed operator (cumulative).
 struct DecomposedInverseStats {
   int refreshes = 0;
+  int coarse_dimension = 0;  ///< columns of the coarse basis Z (0: one-level)
   double hessian_s = 0.0, factorization_s = 0.0, back_solve_s = 0.0;
 };
 
@@ -84,14 +104,29 @@ class DecomposedInverse {
       const auto& dofs = decomposition_.subdomains[s].dofs;
       for (Index k = 0; k < static_cast<Index>(dofs.size()); ++k) owners_[fill[dofs[k]]++] = {s, k};
     }
-    weights_.resize(n);
-    for (Index i = 0; i < n; ++i) {
-      const double m = decomposition_.multiplicity[i / decomposition_.dofs_per_node];
-      weights_[i] = options_.merge == MergeWeighting::kAverage ? 1.0 / m : 1.0 / std::sqrt(m);
+    // With one subdomain M = H⁻¹ already and the balanced coarse level would change nothing.
+    if (options_.coarse_basis.size() > 0 && ns > 1) build_coarse_space(objective);
+    // Per subdomain, per local DOF: Vᵢ (applied to q) and Wᵢ (applied to the solution) from the
+    // decomposition's partition of unity χᵢ.
+    const int dpn = decomposition_.dofs_per_node;
+    restrict_weights_.resize(ns);
+    merge_weights_.resize(ns);
+    for (Index s = 0; s < ns; ++s) {
+      const Subdomain& sd = decomposition_.subdomains[s];
+      const Index nl = static_cast<Index>(sd.dofs.size());
+      restrict_weights_[s].resize(nl);
+      merge_weights_[s].resize(nl);
+      for (Index k = 0; k < nl; ++k) {
+        const double chi = sd.weights[k / dpn];
+        const bool average = options_.merge == MergeWeighting::kAverage;
+        restrict_weights_[s][k] = average ? 1.0 : std::sqrt(chi);
+        merge_weights_[s][k] = average ? chi : std::sqrt(chi);
+      }
     }
   }
 
-  /// Assembles the Hessian at `x`, gathers and factorizes all subdomain matrices.
+  /// Assembles the Hessian at `x`, gathers and factorizes all subdomain matrices (and the
+  /// coarse matrix ZᵀHZ where there is a coarse level).
   LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t) {
     {
       detail::Stopwatch sw;
@@ -102,7 +137,8 @@ class DecomposedInverse {
     }
     detail::Stopwatch sw;
     std::atomic<int> failed{-1};
-    const ScopedSingleThreadedBlas single_threaded_blas;  // subdomains run in parallel instead
+    // Subdomains run in parallel instead; a single one keeps the BLAS's threads.
+    const ScopedSingleThreadedBlas single_threaded_blas(decomposition_.num_subdomains() > 1);
     backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
       matrices_.gather(H_, s);
       const LinearSolverStatus st =
@@ -110,6 +146,7 @@ class DecomposedInverse {
       if (st != LinearSolverStatus::kSuccess) failed = static_cast<int>(s);
     });
     analyzed_ = true;
+    if (coarse_.cols() > 0) factorize_coarse();
     const double secs = sw.seconds();
     t.factorization += secs;
     stats_.factorization_s += secs;
@@ -125,16 +162,31 @@ class DecomposedInverse {
   }
 
   /// r = H₀⁻¹ q.
-  void apply(const Vector& q, Vector& r, PhaseTimes&) {
+  void apply(const Vector& q, Vector& r, PhaseTimes& t) {
+    if (coarse_.cols() == 0) return apply_one_level(q, r, t);
     detail::Stopwatch sw;
-    const ScopedSingleThreadedBlas single_threaded_blas;
-    const bool symmetric = options_.merge == MergeWeighting::kSymmetric;
+    const Vector c = coarse_inverse_ * (coarse_.transpose() * q);  // E⁺ Zᵀ q
+    const Vector y = q - hessian_coarse_ * c;                       // (I − H Z E⁺ Zᵀ) q
+    stats_.back_solve_s += sw.seconds();
+    apply_one_level(y, r, t);                                        // M y
+    sw = detail::Stopwatch{};
+    const Vector d = c - coarse_inverse_ * (hessian_coarse_.transpose() * r);
+    r.noalias() += coarse_ * d;  // Z E⁺ Zᵀ q + (I − Z E⁺ Zᵀ H) M y
+    stats_.back_solve_s += sw.seconds();
+  }
+
+  /// r = M q, the one-level decomposed operator alone.
+  void apply_one_level(const Vector& q, Vector& r, PhaseTimes&) {
+    detail::Stopwatch sw;
+    const ScopedSingleThreadedBlas single_threaded_blas(decomposition_.num_subdomains() > 1);
     backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
       const auto& dofs = decomposition_.subdomains[s].dofs;
+      const Vector& v = restrict_weights_[s];
       Vector& b = rhs_[s];
       b.resize(static_cast<Eigen::Index>(dofs.size()));
-      for (size_t k = 0; k < dofs.size(); ++k) b[k] = symmetric ? weights_[dofs[k]] * q[dofs[k]] : q[dofs[k]];
+      for (size_t k = 0; k < dofs.size(); ++k) b[k] = v[k] * q[dofs[k]];
       solvers_[s].solve(b, sol_[s]);
+      sol_[s].array() *= merge_weights_[s].array();
     });
     r.resize(q.size());
     tbb::parallel_for(tbb::blocked_range<Index>(0, static_cast<Index>(q.size()), 4096),
@@ -143,7 +195,7 @@ class DecomposedInverse {
                           double sum = 0.0;
                           for (Index k = owner_offsets_[i]; k < owner_offsets_[i + 1]; ++k)
                             sum += sol_[owners_[k].subdomain][owners_[k].local];
-                          r[i] = weights_[i] * sum;
+                          r[i] = sum;
                         }
                       });
     backend_.merge_sum(r);
@@ -180,6 +232,55 @@ class DecomposedInverse {
   struct Owner {
     Index subdomain, local;
   };
+
+  /// Z = [χᵢ ⊙ b_k]_(i,k), sparse, zero on fixed DOFs; all-zero columns dropped.
+  void build_coarse_space(const P& objective) {
+    const Eigen::MatrixXd& B = options_.coarse_basis;
+    const Index n = objective.num_dofs();
+    if (B.rows() != n)
+      throw std::invalid_argument("DecomposedInverse: the coarse basis has " + std::to_string(B.rows()) +
+                                  " rows, the objective " + std::to_string(n) + " DOFs");
+    if (!B.allFinite()) throw std::invalid_argument("DecomposedInverse: the coarse basis is not finite");
+    std::vector<std::uint8_t> fixed(static_cast<size_t>(n), 0);
+    if constexpr (requires { objective.fixed_dofs(); }) fixed.assign(objective.fixed_dofs().begin(), objective.fixed_dofs().end());
+    const int dpn = decomposition_.dofs_per_node;
+    std::vector<Eigen::Triplet<double>> triplets;
+    Index column = 0;
+    for (const Subdomain& sd : decomposition_.subdomains)
+      for (Index k = 0; k < B.cols(); ++k) {
+        const size_t start = triplets.size();
+        double norm = 0.0;
+        for (size_t j = 0; j < sd.dofs.size(); ++j) {
+          const Index dof = sd.dofs[j];
+          const double z = fixed[dof] ? 0.0 : sd.weights[j / dpn] * B(dof, k);
+          if (z != 0.0) {
+            triplets.emplace_back(dof, column, z);
+            norm += z * z;
+          }
+        }
+        if (norm > 0.0)
+          ++column;
+        else
+          triplets.resize(start);
+      }
+    coarse_.resize(n, column);
+    coarse_.setFromTriplets(triplets.begin(), triplets.end());
+    stats_.coarse_dimension = static_cast<int>(column);
+  }
+
+  /// (ZᵀHZ)⁺ by a symmetric eigendecomposition: directions of Z that H does not see (linearly
+  /// dependent columns) are left out rather than amplified.
+  void factorize_coarse() {
+    const SparseMatrix full = symmetric_from_lower(H_);
+    hessian_coarse_ = full * coarse_;
+    const Eigen::MatrixXd E = Eigen::MatrixXd(coarse_.transpose() * hessian_coarse_);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(E);
+    const Eigen::VectorXd& lambda = eig.eigenvalues();
+    const double cutoff = 1e-12 * std::max(0.0, lambda.maxCoeff());
+    Eigen::VectorXd inverse(lambda.size());
+    for (Eigen::Index k = 0; k < lambda.size(); ++k) inverse[k] = lambda[k] > cutoff ? 1.0 / lambda[k] : 0.0;
+    coarse_inverse_ = eig.eigenvectors() * inverse.asDiagonal() * eig.eigenvectors().transpose();
+  }
   Decomposition decomposition_;
   DecomposedInverseOptions options_;
   Backend backend_;
@@ -188,7 +289,10 @@ class DecomposedInverse {
   std::vector<Vector> rhs_, sol_;
   std::vector<Index> owner_offsets_;
   std::vector<Owner> owners_;
-  Vector weights_;
+  std::vector<Vector> restrict_weights_, merge_weights_;  ///< Vᵢ, Wᵢ per local DOF
+  SparseMatrix coarse_;              ///< Z (num_dofs × coarse dimension), empty: one-level
+  SparseMatrix hessian_coarse_;      ///< H·Z at the last refresh
+  Eigen::MatrixXd coarse_inverse_;   ///< (ZᵀHZ)⁺ at the last refresh
   SparseMatrix H_;
   Vector scratch_;
   bool analyzed_ = false;

@@ -15,10 +15,11 @@ namespace dd_opt {
 
 class ScopedSingleThreadedBlas {
  public:
-  ScopedSingleThreadedBlas() {
+  /// @param active false: leave the BLAS as it is (e.g. when only one factorization runs).
+  explicit ScopedSingleThreadedBlas(bool active = true) {
     static const Api api = lookup();
     api_ = &api;
-    if (api_->set && api_->get) {
+    if (active && api_->set && api_->get) {
       previous_ = api_->get();
       if (previous_ != 1) api_->set(1);
     }

@@ -73,6 +73,12 @@ struct MethodContext {
   std::optional<ElementIncidence> incidence;
   PartCount parts{4, 0};
   MergeWeighting merge = MergeWeighting::kAverage;  ///< DOT's merge of overlapping solutions
+  /// Rings of elements added around each of DOT's (and GSDD's) subdomains
+  /// (`Decomposition::grow_overlap`); 0 = the original's minimal overlap.
+  int overlap_layers = 0;
+  /// Near-kernel vectors for DOT's coarse level (`DecomposedInverseOptions::coarse_basis`);
+  /// empty: one level, as the original.
+  Eigen::MatrixXd coarse_basis;
   /// Per-coordinate constant matrix for `lbfgs-pd` and AQP's proxy (lower triangle, n × n for
   /// n nodes, applied to each of `constant_matrix_components` interleaved coordinates).
   std::optional<SparseMatrix> constant_matrix;
@@ -263,7 +269,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           const Index parts = std::min<Index>(c.parts.resolve(inc.num_nodes), inc.num_nodes);
           Decomposition d = Decomposition::non_overlapping(
               inc.num_nodes, MetisPartitioner().partition_nodes(inc, parts), parts, static_cast<int>(dofs));
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver};
+          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "lbfgs-jh", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
         });
@@ -274,13 +280,14 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           const Index parts = std::min<Index>(c.parts.resolve(inc.num_nodes), std::max<Index>(1, inc.num_elements()));
           Decomposition d = Decomposition::overlapping(inc, MetisPartitioner().partition_elements(inc, parts), parts,
                                                        static_cast<int>(dofs));
+          d.grow_overlap(inc, c.overlap_layers);
           LbfgsOptions o = dot_default_options();
           o.stopping = c.options.stopping;
           o.callback = c.options.callback;
           o.keep_records = c.options.keep_records;
           o.history = c.options.history;
           o.in_solve_refresh = c.options.in_solve_refresh;
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver};
+          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, c.coarse_basis};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), o);
         });
@@ -293,10 +300,11 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           const Index parts = std::min<Index>(c.parts.resolve(inc.num_nodes), std::max<Index>(1, inc.num_elements()));
           Decomposition d = Decomposition::overlapping(inc, MetisPartitioner().partition_elements(inc, parts), parts,
                                                        static_cast<int>(dofs));
+          d.grow_overlap(inc, c.overlap_layers);
           GsddOptions o;
           static_cast<SolverOptions&>(o) = c.options;
           o.in_solve_refresh = c.options.in_solve_refresh;
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver};
+          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}};
           return std::make_unique<detail::GsddMethod<P>>(
               *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));
         });

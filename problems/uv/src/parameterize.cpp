@@ -157,6 +157,22 @@ std::string to_string(Energy e) {
   return "unknown";
 }
 
+CoarseSpace parse_coarse_space(const std::string& name) {
+  if (name == "none") return CoarseSpace::kNone;
+  if (name == "rigid") return CoarseSpace::kRigid;
+  if (name == "affine") return CoarseSpace::kAffine;
+  throw std::invalid_argument("unknown coarse space \"" + name + "\" (known: none, rigid, affine)");
+}
+
+std::string to_string(CoarseSpace c) {
+  switch (c) {
+    case CoarseSpace::kNone: return "none";
+    case CoarseSpace::kRigid: return "rigid";
+    case CoarseSpace::kAffine: return "affine";
+  }
+  return "?";
+}
+
 std::vector<std::string> method_names() { return MethodRegistry<Objective>::with_defaults().names(); }
 
 bool UvOptions::validate(std::string* error) const {
@@ -167,6 +183,7 @@ bool UvOptions::validate(std::string* error) const {
   if (!(tolerance > 0.0) || !std::isfinite(tolerance)) return fail("tolerance must be finite and > 0");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (subdomains < 0) return fail("subdomains must be >= 0");
+  if (overlap_layers < -1) return fail("overlap_layers must be >= 0 (or -1 for the default)");
   if (history < 1) return fail("history must be >= 1");
   if (refresh_interval < 0) return fail("refresh_interval must be >= 0");
   if (!(refresh_energy_drop >= 0.0 && refresh_energy_drop < 1.0)) return fail("refresh_energy_drop must be in [0, 1)");
@@ -191,7 +208,10 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   std::vector<Distortion::Simplex> simplices(static_cast<size_t>(F.rows()));
   for (Eigen::Index t = 0; t < F.rows(); ++t) simplices[t] = {F(t, 0), F(t, 1), F(t, 2)};
   const UvModel model{options.energy};
-  Objective objective(n, Distortion(std::move(simplices), frames, areas, model));
+  Distortion distortion(std::move(simplices), frames, areas, model);
+  distortion.set_hessian_projection(options.hessian == UvHessian::kSecant ? isotropic::Projection::kSecant
+                                                                          : isotropic::Projection::kClampNegative);
+  Objective objective(n, std::move(distortion));
 
   // Rigid motions: pin vertex a, and the v coordinate of b after rotating the start so that the
   // edge a → b is horizontal (see the header).
@@ -238,13 +258,37 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
     return CallbackResult::kContinue;
   };
   context.incidence = incidence_of(objective.term<0>(), n);
-  // Default: one subdomain per worker thread, at least 2. More, smaller subdomains lose more of
-  // the global coupling a UV solve needs (camelhead, one thread: 299 iterations with 2
-  // subdomains, 4,340 with 5).
-  const Index parts = options.subdomains > 0
-                          ? options.subdomains
-                          : std::min<Index>(std::max<Index>(2, tbb::this_task_arena::max_concurrency()), std::max<Index>(2, n / 500));
+  // Default: one subdomain per kVerticesPerSubdomain vertices (one for every shipped mesh). A
+  // static UV solve has no mass term to localize the response, and its motion from the start
+  // map is global: split into subdomains, DOT needs 10-40x the iterations of one subdomain
+  // (camelhead, 2 threads: 38 with one subdomain, 397 with 2 and one level, 94-744 with an
+  // affine coarse level), more than the parallel factorization saves on a few cores.
+  const Index parts = options.subdomains > 0 ? options.subdomains : std::max<Index>(1, (n + kVerticesPerSubdomain - 1) / kVerticesPerSubdomain);
   context.parts = PartCount{parts, 0};
+  context.overlap_layers = options.overlap_layers >= 0 ? options.overlap_layers : kDefaultOverlapLayers;
+  // Coarse level: motions of whole subdomains, in the start map's coordinates (centred and
+  // scaled so that ZᵀHZ is well conditioned).
+  if (options.coarse_space != CoarseSpace::kNone) {
+    const Eigen::RowVector2d centre = start.uv.colwise().mean();
+    const double scale = std::max(1e-300, (start.uv.rowwise() - centre).cwiseAbs().maxCoeff());
+    const int columns = options.coarse_space == CoarseSpace::kAffine ? 6 : 3;
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(2 * n, columns);
+    for (Index v = 0; v < n; ++v) {
+      const double u = (start.uv(v, 0) - centre.x()) / scale, w = (start.uv(v, 1) - centre.y()) / scale;
+      B(2 * v, 0) = 1.0;
+      B(2 * v + 1, 1) = 1.0;
+      if (columns == 3) {
+        B(2 * v, 2) = -w;
+        B(2 * v + 1, 2) = u;
+      } else {
+        B(2 * v, 2) = u;
+        B(2 * v, 3) = w;
+        B(2 * v + 1, 4) = u;
+        B(2 * v + 1, 5) = w;
+      }
+    }
+    context.coarse_basis = std::move(B);
+  }
   // The symmetric merge keeps DOT's initial operator SPD, so the L-BFGS update stays a descent
   // method; on far-from-minimum UV starts it needs orders of magnitude fewer iterations than
   // the original's average merge (hand_yaron: energy/area 12.5 against 3·10⁴ after 1,000).

@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <type_traits>
 
@@ -38,6 +39,15 @@ namespace dd_opt::isotropic {
 enum class Projection {
   kNone,           ///< exact (possibly indefinite), e.g. for finite-difference checks
   kClampNegative,  ///< negative eigenvalues clamped to 0
+  /// SLIM's proxy stiffness (Rabinovich et al. 2017), for models whose ψ̂ is minimal at σ = 1:
+  /// the scaling block becomes diag(c_i), c_i = ψ_i/(σ_i − 1) (the slope of ψ' from the rest
+  /// value; ψ_ii at σ_i = 1), and every flip and twist mode of pair (i, j) gets (c_i + c_j)/2.
+  /// A Newton step with this model moves each σ_i to about 1 in one step (for ψ = σ⁻², the exact
+  /// Hessian grows a tiny σ by 4/3 per step), which is what descends fast from a start with
+  /// crushed elements. Models whose ψ̂ is not strictly minimal at σ = 1 (∂²ψ̂/∂σ²(1) not
+  /// positive definite: MIPS, AMIPS, conformal), and elements where some c_i is not positive,
+  /// fall back to kClampNegative.
+  kSecant,
 };
 
 /// ∂²Ψ/∂F² in the singular-value frame: the scaling block and one flip and one twist
@@ -78,6 +88,25 @@ template <int d, class Model>
 SigmaSpaceHessian<d> sigma_space_hessian(const Model& model, const Vec<d>& sigma, Projection projection) {
   SigmaSpaceHessian<d> S;
   const Mat<d> A = model.d2psi(sigma);
+  if (projection == Projection::kSecant) {
+    const Vec<d> g = model.dpsi(sigma);
+    Vec<d> c;
+    // Only for a strict minimum at σ = 1 (not, e.g., MIPS's scale-invariant σ₁ = σ₂).
+    bool positive = detail::sylvester_positive_definite(model.d2psi(Vec<d>::Ones().eval()));
+    for (int i = 0; i < d; ++i) {
+      c[i] = std::abs(sigma[i] - 1.0) > 1e-6 ? g[i] / (sigma[i] - 1.0) : A(i, i);
+      positive = positive && c[i] > 0.0 && std::isfinite(c[i]);
+    }
+    if (positive) {
+      S.scaling = c.asDiagonal();
+      for (int p = 0; p < kNumPairs<d>; ++p) {
+        const auto [i, j] = kPairs<d>[p];
+        S.flip[p] = S.twist[p] = 0.5 * (c[i] + c[j]);
+      }
+      return S;
+    }
+    projection = Projection::kClampNegative;
+  }
   const Mat<d> As = 0.5 * (A + A.transpose());
   S.scaling = projection == Projection::kClampNegative ? detail::project_psd<d>(As) : As;
   for (int p = 0; p < kNumPairs<d>; ++p) {

@@ -131,9 +131,10 @@ class SimplexEnergy {
   Index num_elements() const { return static_cast<Index>(simplices_.size()); }
   Simplex element_nodes(Index e) const { return simplices_[e]; }
 
-  /// Value w_e Ψ(F); gradient and PSD-projected Hessian into `*g`, `*H` when not null.
+  /// Value w_e Ψ(F); gradient and PSD Hessian (`hessian_projection()`) into `*g`, `*H` when
+  /// not null.
   double eval(Index e, const ElementVector& x, ElementVector* g, ElementMatrix* H) const {
-    return evaluate(e, x, g, H, Projection::kClampNegative);
+    return evaluate(e, x, g, H, projection_);
   }
 
   /// The exact (unprojected) element Hessian. Leaves H unwritten (and is meaningless) outside
@@ -163,6 +164,14 @@ class SimplexEnergy {
   }
 
   // ---- Accessors -----------------------------------------------------------------------------
+
+  /// The PSD Hessian `eval` gives: kClampNegative (default, the projected Newton Hessian) or
+  /// kSecant (SLIM's proxy stiffness); kNone is refused (`exact_hessian` gives it).
+  Projection hessian_projection() const { return projection_; }
+  void set_hessian_projection(Projection p) {
+    if (p == Projection::kNone) throw std::invalid_argument("SimplexEnergy: eval's Hessian must be PSD (not kNone)");
+    projection_ = p;
+  }
 
   /// Global factor of every element weight (e.g. h² for time stepping); default 1.
   double scale() const { return scale_; }
@@ -238,6 +247,7 @@ class SimplexEnergy {
 
   std::vector<Simplex> simplices_;
   std::vector<Mat<d>> dm_inverse_;
+  Projection projection_ = Projection::kClampNegative;
   std::vector<double> rest_measure_;
   std::vector<Model> models_;
   double scale_ = 1.0;

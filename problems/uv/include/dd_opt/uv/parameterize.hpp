@@ -59,12 +59,23 @@ std::string to_string(Energy e);
 /// Methods `parameterize` accepts (the registry's names).
 std::vector<std::string> method_names();
 
+/// DOT's default overlap on UV problems (rings of triangles around each subdomain).
+inline constexpr int kDefaultOverlapLayers = 0;
+/// DOT's default subdomain count on UV problems: one per this many vertices.
+inline constexpr Index kVerticesPerSubdomain = 250000;
+
+enum class CoarseSpace { kNone, kRigid, kAffine };
+enum class UvHessian { kProjected, kSecant };
+/// "none", "rigid", "affine". @throws std::invalid_argument naming the accepted names.
+CoarseSpace parse_coarse_space(const std::string& name);
+std::string to_string(CoarseSpace c);
+
 struct UvOptions {
   Energy energy = Energy::kSymmetricDirichlet;
   std::string method = "dot";
   double tolerance = 1e-3;   ///< ε of the CN test, > 0
   int max_iterations = 20000;
-  int subdomains = 0;        ///< DOT / lbfgs-jh parts; 0: one per worker thread, at least 2
+  int subdomains = 0;        ///< DOT / lbfgs-jh / gsdd parts; 0: one per kVerticesPerSubdomain vertices
   int history = 5;           ///< L-BFGS pairs
   InitialWeights initial = InitialWeights::kCotan;  ///< kUniform skips the cotan attempt
   /// Methods with a lagged Hessian (dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd) refresh it, and
@@ -79,6 +90,17 @@ struct UvOptions {
   /// DOT / lbfgs-jh / gsdd merge overlapping subdomain solutions symmetrically (W = V =
   /// diag(1/√m), an SPD initial operator) rather than by the original's average.
   bool symmetric_merge = true;
+  /// Rings of elements each DOT / gsdd subdomain is widened by (`Decomposition::grow_overlap`).
+  /// -1: the problem's default (see parameterize.cpp); 0: the original's minimal overlap.
+  int overlap_layers = -1;
+  /// DOT's coarse level: the per-subdomain motions of the start map it adds to the decomposed
+  /// operator (`DecomposedInverseOptions::coarse_basis`). kAffine: translations and the four
+  /// linear maps of each subdomain; kRigid: translations and the rotation; kNone: one level.
+  CoarseSpace coarse_space = CoarseSpace::kAffine;
+  /// The PSD Hessian every second-order method sees (the gradient is always exact):
+  /// kProjected, the analytic PSD projection (projected Newton's); kSecant, SLIM's proxy
+  /// stiffness (`isotropic::Projection::kSecant`).
+  UvHessian hessian = UvHessian::kProjected;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
   /// print, so this is where a caller watches progress. May be empty.
   std::function<void(const IterationRecord&, const Eigen::MatrixXd& uv)> on_iteration;
