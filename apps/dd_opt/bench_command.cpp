@@ -164,8 +164,9 @@ nlohmann::json run_uv_one(const std::string& mesh, const std::string& method, in
 /// Meshes × methods for the UV inputs: median time over repeats, iterations, energy/area.
 void run_uv_bench(const std::vector<std::string>& meshes, const std::vector<std::string>& methods, int repeats,
                   int threads, const fs::path& out_dir, nlohmann::json& out, std::ostringstream& md) {
-  md << "| mesh | faces | method | time (s) | iterations | energy/area | flipped | converged |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  md << "| mesh | faces | method | time (s), median (min–max) | iterations | energy/area | flipped | converged | start |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  std::ostringstream figures;  // after the table, which an image would otherwise break
   std::printf("%-28s %8s %-9s %9s %7s %14s %7s %s\n", "mesh", "faces", "method", "time_s", "iters", "energy/area",
               "flipped", "conv");
   out["uv_results"] = nlohmann::json::array();
@@ -188,7 +189,7 @@ void run_uv_bench(const std::vector<std::string>& meshes, const std::vector<std:
       if (!ok) {
         std::printf("%-28s %8s %-9s failed (see %s/runs)\n", stem(mesh).c_str(), "", method.c_str(),
                     out_dir.string().c_str());
-        md << "| " << stem(mesh) << " | | " << method << " | failed | | | | |\n";
+        md << "| " << stem(mesh) << " | | " << method << " | failed | | | | | |\n";
         continue;
       }
       const long long faces = last["faces"].get<long long>();
@@ -200,8 +201,11 @@ void run_uv_bench(const std::vector<std::string>& meshes, const std::vector<std:
                   median(times), iters, e, flipped, conv ? "yes" : "NO");
       std::fflush(stdout);
       char row[512];
-      std::snprintf(row, sizeof row, "| %s | %lld | %s | %.3f | %d | %.8f | %lld | %s |\n", stem(mesh).c_str(), faces,
-                    method.c_str(), median(times), iters, e, flipped, conv ? "yes" : "no");
+      const std::string start = last.value("initial_map", std::string("?"));
+      std::snprintf(row, sizeof row, "| %s | %lld | %s | %.3f (%.3f–%.3f) | %d | %.8f | %lld | %s | %s |\n",
+                    stem(mesh).c_str(), faces, method.c_str(), median(times),
+                    *std::min_element(times.begin(), times.end()), *std::max_element(times.begin(), times.end()),
+                    iters, e, flipped, conv ? "yes" : "no", start.c_str());
       md << row;
       out["uv_results"].push_back({{"mesh", mesh}, {"faces", faces}, {"method", method}, {"time_s_median", median(times)},
                                    {"time_s_all", times}, {"iterations", iters}, {"energy_normalized", e},
@@ -221,9 +225,10 @@ void run_uv_bench(const std::vector<std::string>& meshes, const std::vector<std:
     const fs::path png = out_dir / "plots" / (stem(mesh) + "_uv_convergence.png");
     if (write_gradient_curves_plot(png, stem(mesh) + ": UV, symmetric Dirichlet", "time (s)", curves)) {
       out["plots"].push_back(png.string());
-      md << "\n![" << stem(mesh) << " convergence](plots/" << png.filename().string() << ")\n\n";
+      figures << "\n![" << stem(mesh) << " convergence](plots/" << png.filename().string() << ")\n";
     }
   }
+  md << figures.str();
 }
 
 int run_bench(const BenchArgs& a) {
@@ -238,11 +243,13 @@ int run_bench(const BenchArgs& a) {
   out["threads"] = a.threads;
   out["runs"] = nlohmann::json::array();
   out["results"] = nlohmann::json::array();
-  std::ostringstream md;
-  md << "| scene | method | s/frame | it/frame | ls evals/frame | gradient | hessian | factorization | back-solves | "
-        "line search | peak MB | converged |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  std::printf("%-28s %-9s %9s %9s %8s %6s %6s %6s %6s %6s %8s %s\n", "scene", "method", "s/frame", "it/frame",
-              "ls/frame", "grad", "hess", "fact", "solve", "ls", "peakMB", "conv");
+  std::ostringstream md, figures;  // figures after the table, which an image would otherwise break
+  if (!scenes.empty()) {
+    md << "| scene | method | s/frame | it/frame | ls evals/frame | gradient | hessian | factorization | back-solves | "
+          "line search | peak MB | converged |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::printf("%-28s %-9s %9s %9s %8s %6s %6s %6s %6s %6s %8s %s\n", "scene", "method", "s/frame", "it/frame",
+                "ls/frame", "grad", "hess", "fact", "solve", "ls", "peakMB", "conv");
+  }
   out["plots"] = nlohmann::json::array();
   for (const auto& scene : scenes) {
     std::vector<std::pair<std::string, fs::path>> first_runs;  // for the convergence plot
@@ -299,11 +306,14 @@ int run_bench(const BenchArgs& a) {
     const std::string which = a.plot_frame > 0 ? "frame " + std::to_string(a.plot_frame) : "last frame";
     if (write_convergence_plot(png, stem(scene) + ": " + which, first_runs, a.plot_frame)) {
       out["plots"].push_back(png.string());
-      md << "\n![" << stem(scene) << " convergence](plots/" << png.filename().string() << ")\n\n";
+      figures << "\n![" << stem(scene) << " convergence](plots/" << png.filename().string() << ")\n";
     }
   }
+  md << figures.str();
   if (!uv_meshes.empty()) {
-    md << "\nUV parameterization (symmetric Dirichlet, CN tolerance 1e-3; time: median solve time)\n\n";
+    md << "\nUV parameterization (symmetric Dirichlet, CN tolerance 1e-3, default method options; time: solve "
+          "time, median of "
+       << a.repeats << " runs)\n\n";
     run_uv_bench(uv_meshes, a.methods, a.repeats, a.threads, a.out, out, md);
   }
   if (!a.sweep.empty() && !scenes.empty()) {
@@ -332,8 +342,9 @@ int run_bench(const BenchArgs& a) {
       md << "\n![" << stem(scene) << " subdomain sweep](plots/" << png.filename().string() << ")\n";
     }
   }
-  md << "\nBLAS: " << out["blas"].get<std::string>() << "; " << a.frames << " frames, median of " << a.repeats
-     << " runs, " << a.threads << " threads.\n";
+  md << "\nBLAS: " << out["blas"].get<std::string>() << "; ";
+  if (!scenes.empty()) md << a.frames << " frames, ";
+  md << "median of " << a.repeats << " runs, " << a.threads << " threads.\n";
   std::ofstream(fs::path(a.out) / "bench.json") << out.dump(2) << "\n";
   std::ofstream(fs::path(a.out) / "bench.md") << md.str();
   std::printf("\nBLAS: %s\nwrote %s/bench.json, %s/bench.md and %zu plots in %s/plots\n",
