@@ -210,6 +210,35 @@ TEST_CASE("the rigid-motion slice: the pinned vertex stays put and the map is no
   CHECK(r.energy_normalized > 4.0);
 }
 
+TEST_CASE("the pinned DOFs never move, also under DOT's coarse level") {
+  const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
+  const Index a = cat.faces(0, 0), b = cat.faces(0, 1);
+  for (const int subdomains : {0, 4}) {
+    CAPTURE(subdomains);
+    uv::UvOptions o;
+    o.method = "dot";
+    o.subdomains = subdomains;
+    o.coarse_space = uv::CoarseSpace::kAffine;
+    Eigen::RowVector2d a0 = Eigen::RowVector2d::Constant(std::nan("")), a_max_shift = Eigen::RowVector2d::Zero();
+    double b0 = std::nan(""), b_max_shift = 0.0, horizontal_error = 0.0;
+    o.on_iteration = [&](const IterationRecord&, const Eigen::MatrixXd& uv) {
+      if (std::isnan(b0)) {
+        a0 = uv.row(a);
+        b0 = uv(b, 1);
+      }
+      a_max_shift = a_max_shift.cwiseMax((uv.row(a) - a0).cwiseAbs());
+      b_max_shift = std::max(b_max_shift, std::abs(uv(b, 1) - b0));
+      // The start was rotated so that a → b is horizontal; b's v is pinned, so it stays so.
+      horizontal_error = std::max(horizontal_error, std::abs(uv(b, 1) - uv(a, 1)) / std::abs(uv(b, 0) - uv(a, 0)));
+    };
+    const uv::UvResult r = uv::parameterize(cat, o);
+    CHECK(r.summary.converged());
+    CHECK(a_max_shift.maxCoeff() == 0.0);
+    CHECK(b_max_shift == 0.0);
+    CHECK(horizontal_error <= 1e-12);
+  }
+}
+
 TEST_CASE("unknown names and impossible options are clear errors") {
   const mesh::SurfaceMesh cap = uv_test::spherical_cap(3, 3);
   CHECK_THROWS_WITH_AS(uv::parse_energy("dirichlet"), doctest::Contains("unknown energy \"dirichlet\""),

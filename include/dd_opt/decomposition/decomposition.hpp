@@ -29,7 +29,7 @@ struct Subdomain {
   std::vector<Index> nodes;     ///< global node indices, increasing
   std::vector<Index> dofs;      ///< global DOF indices, increasing (nodes × DOFs per node)
   /// Partition of unity on `nodes` (same order): Σ over the subdomains holding a node of its
-  /// weight is 1. 1/multiplicity unless the overlap was grown, where it decays to zero towards
+  /// weight is 1. 1/multiplicity unless the overlap was grown, where it decays linearly towards
   /// the subdomain's outer boundary (`Decomposition::grow_overlap`).
   std::vector<double> weights;
 };
@@ -85,8 +85,8 @@ struct Decomposition {
   /// partition (the original DOT: only the cut's nodes are shared).
   ///
   /// The partition of unity becomes smooth: a node in ring ℓ of subdomain i (ℓ = 0 for the nodes
-  /// of its own elements) gets the raw weight 1 − ℓ/(layers + 1), normalized over the subdomains
-  /// holding it. Each subdomain solve sees the rest of the mesh as clamped at its outer
+  /// it held before the call) gets the raw weight 1 − ℓ/(layers + 1), down to 1/(layers + 1) on
+  /// the outermost ring, normalized over the subdomains holding it. Each subdomain solve sees the rest of the mesh as clamped at its outer
   /// boundary; the decaying weight keeps that artificial clamp out of the merged direction,
   /// where a kink would otherwise limit the step (e.g. by the non-inverting step bound).
   void grow_overlap(const ElementIncidence& inc, int layers) {

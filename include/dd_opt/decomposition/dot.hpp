@@ -41,8 +41,8 @@
 namespace dd_opt {
 
 enum class MergeWeighting {
-  kAverage,    ///< Wᵢ = diag(1/m), Vᵢ = I (the original DOT)
-  kSymmetric,  ///< Wᵢ = Vᵢ = diag(1/√m): symmetric positive definite H₀⁻¹
+  kAverage,    ///< Wᵢ = diag(χᵢ), Vᵢ = I (the original DOT: χᵢ = 1/m at minimal overlap)
+  kSymmetric,  ///< Wᵢ = Vᵢ = diag(√χᵢ): symmetric positive definite H₀⁻¹
 };
 
 struct DecomposedInverseOptions {
@@ -54,7 +54,8 @@ struct DecomposedInverseOptions {
   LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
   /// Near-kernel vectors (num_dofs × k, may be empty) for a coarse level: each subdomain i
   /// contributes the columns χᵢ ⊙ b_k (its partition of unity times each vector, zero on fixed
-  /// DOFs), Z collects them, E = ZᵀHZ, and the one-level operator M becomes the balanced
+  /// DOFs, so the objective must provide `fixed_dofs()`), Z collects them, E = ZᵀHZ, and the
+  /// one-level operator M becomes the balanced
   /// two-level one
   ///
   ///     H₀⁻¹ = Z E⁺ Zᵀ + (I − Z E⁺ Zᵀ H) M (I − H Z E⁺ Zᵀ),
@@ -64,8 +65,9 @@ struct DecomposedInverseOptions {
   /// (the original) nothing couples the subdomains but the overlap, and a static problem's
   /// global modes (a subdomain translating or rotating relative to the rest) are left to the
   /// L-BFGS history. Typical: the rigid (or affine) motions of the nodes. Costs per refresh
-  /// H·Z and a k·(subdomains) dense eigendecomposition; per application two products with
-  /// H·Z and Z.
+  /// Z (rebuilt against the current fixed set), H·Z and a dense eigendecomposition of order
+  /// k·(subdomains); per application four sparse products (with Z, H·Z and their transposes)
+  /// and two dense ones with E⁺.
   Eigen::MatrixXd coarse_basis;
 };
 
@@ -104,10 +106,22 @@ class DecomposedInverse {
       const auto& dofs = decomposition_.subdomains[s].dofs;
       for (Index k = 0; k < static_cast<Index>(dofs.size()); ++k) owners_[fill[dofs[k]]++] = {s, k};
     }
-    // With one subdomain M = H⁻¹ already and the balanced coarse level would change nothing.
-    if (options_.coarse_basis.size() > 0 && ns > 1) build_coarse_space(objective);
+    if (options_.coarse_basis.size() > 0) {
+      const Eigen::MatrixXd& B = options_.coarse_basis;
+      if (B.rows() != n)
+        throw std::invalid_argument("DecomposedInverse: the coarse basis has " + std::to_string(B.rows()) +
+                                    " rows, the objective " + std::to_string(n) + " DOFs");
+      if (!B.allFinite()) throw std::invalid_argument("DecomposedInverse: the coarse basis is not finite");
+      if constexpr (!requires { objective.fixed_dofs(); })
+        throw std::invalid_argument("DecomposedInverse: a coarse level needs the objective's fixed_dofs()");
+      // With one subdomain M = H⁻¹ already and the balanced coarse level would change nothing.
+      use_coarse_ = ns > 1;
+    }
     // Per subdomain, per local DOF: Vᵢ (applied to q) and Wᵢ (applied to the solution) from the
     // decomposition's partition of unity χᵢ.
+    for (const Subdomain& sd : decomposition_.subdomains)
+      if (sd.weights.size() != sd.nodes.size())
+        throw std::invalid_argument("DecomposedInverse: a subdomain's partition-of-unity weights do not match its nodes");
     const int dpn = decomposition_.dofs_per_node;
     restrict_weights_.resize(ns);
     merge_weights_.resize(ns);
@@ -146,7 +160,10 @@ class DecomposedInverse {
       if (st != LinearSolverStatus::kSuccess) failed = static_cast<int>(s);
     });
     analyzed_ = true;
-    if (coarse_.cols() > 0) factorize_coarse();
+    if (use_coarse_) {
+      build_coarse_space(objective);  // against the current fixed set, which may change between solves
+      factorize_coarse();
+    }
     const double secs = sw.seconds();
     t.factorization += secs;
     stats_.factorization_s += secs;
@@ -163,7 +180,7 @@ class DecomposedInverse {
 
   /// r = H₀⁻¹ q.
   void apply(const Vector& q, Vector& r, PhaseTimes& t) {
-    if (coarse_.cols() == 0) return apply_one_level(q, r, t);
+    if (!use_coarse_ || coarse_.cols() == 0) return apply_one_level(q, r, t);
     detail::Stopwatch sw;
     const Vector c = coarse_inverse_ * (coarse_.transpose() * q);  // E⁺ Zᵀ q
     const Vector y = q - hessian_coarse_ * c;                       // (I − H Z E⁺ Zᵀ) q
@@ -233,14 +250,10 @@ class DecomposedInverse {
     Index subdomain, local;
   };
 
-  /// Z = [χᵢ ⊙ b_k]_(i,k), sparse, zero on fixed DOFs; all-zero columns dropped.
+  /// Z = [χᵢ ⊙ b_k]_(i,k), sparse, zero on the objective's fixed DOFs; all-zero columns dropped.
   void build_coarse_space(const P& objective) {
     const Eigen::MatrixXd& B = options_.coarse_basis;
     const Index n = objective.num_dofs();
-    if (B.rows() != n)
-      throw std::invalid_argument("DecomposedInverse: the coarse basis has " + std::to_string(B.rows()) +
-                                  " rows, the objective " + std::to_string(n) + " DOFs");
-    if (!B.allFinite()) throw std::invalid_argument("DecomposedInverse: the coarse basis is not finite");
     std::vector<std::uint8_t> fixed(static_cast<size_t>(n), 0);
     if constexpr (requires { objective.fixed_dofs(); }) fixed.assign(objective.fixed_dofs().begin(), objective.fixed_dofs().end());
     const int dpn = decomposition_.dofs_per_node;
@@ -290,6 +303,7 @@ class DecomposedInverse {
   std::vector<Index> owner_offsets_;
   std::vector<Owner> owners_;
   std::vector<Vector> restrict_weights_, merge_weights_;  ///< Vᵢ, Wᵢ per local DOF
+  bool use_coarse_ = false;          ///< a coarse basis was given and there are ≥ 2 subdomains
   SparseMatrix coarse_;              ///< Z (num_dofs × coarse dimension), empty: one-level
   SparseMatrix hessian_coarse_;      ///< H·Z at the last refresh
   Eigen::MatrixXd coarse_inverse_;   ///< (ZᵀHZ)⁺ at the last refresh

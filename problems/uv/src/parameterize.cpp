@@ -92,6 +92,8 @@ class UvObjective {
   }
   Inner& inner() { return inner_; }
   const Inner& inner() const { return inner_; }
+  /// The pinned DOFs (what DOT's coarse level must leave at zero).
+  const std::vector<std::uint8_t>& fixed_dofs() const { return inner_.fixed_dofs(); }
   template <std::size_t K>
   const auto& term() const { return inner_.template term<K>(); }
 
@@ -261,8 +263,9 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   // Default: one subdomain per kVerticesPerSubdomain vertices (one for every shipped mesh). A
   // static UV solve has no mass term to localize the response, and its motion from the start
   // map is global: split into subdomains, DOT needs 10-40x the iterations of one subdomain
-  // (camelhead, 2 threads: 38 with one subdomain, 397 with 2 and one level, 94-744 with an
-  // affine coarse level), more than the parallel factorization saves on a few cores.
+  // (camelhead, 2 threads: 38 with one subdomain; 397 / 4,461 with 2 / 4 and one level, 782 /
+  // 1,405 with the affine coarse level), more than the parallel factorization saves on a few
+  // cores.
   const Index parts = options.subdomains > 0 ? options.subdomains : std::max<Index>(1, (n + kVerticesPerSubdomain - 1) / kVerticesPerSubdomain);
   context.parts = PartCount{parts, 0};
   context.overlap_layers = options.overlap_layers >= 0 ? options.overlap_layers : kDefaultOverlapLayers;

@@ -88,7 +88,8 @@ struct UvOptions {
   /// lagged Hessian, at the start.
   double refresh_energy_drop = 0.05;
   /// DOT / lbfgs-jh / gsdd merge overlapping subdomain solutions symmetrically (W = V =
-  /// diag(1/√m), an SPD initial operator) rather than by the original's average.
+  /// diag(√χ), χ the partition of unity; an SPD initial operator) rather than by the original's
+  /// average.
   bool symmetric_merge = true;
   /// Rings of elements each DOT / gsdd subdomain is widened by (`Decomposition::grow_overlap`).
   /// -1: the problem's default (see parameterize.cpp); 0: the original's minimal overlap.
