@@ -137,6 +137,18 @@ class DecomposedInverse {
         merge_weights_[s][k] = average ? chi : std::sqrt(chi);
       }
     }
+    // Where every subdomain holding a DOF weights it alike (always at minimal overlap), the
+    // merge sums first and weights once: fewer multiplications, and the rounding of the
+    // original's average.
+    node_merge_weights_.assign(static_cast<size_t>(n), -1.0);
+    bool uniform = true;
+    for (Index i = 0; i < n && uniform; ++i)
+      for (Index k = owner_offsets_[i]; k < owner_offsets_[i + 1]; ++k) {
+        const double w = merge_weights_[owners_[k].subdomain][owners_[k].local];
+        if (node_merge_weights_[i] < 0.0) node_merge_weights_[i] = w;
+        uniform = uniform && w == node_merge_weights_[i];
+      }
+    if (!uniform) node_merge_weights_.clear();
   }
 
   /// Assembles the Hessian at `x`, gathers and factorizes all subdomain matrices (and the
@@ -203,7 +215,7 @@ class DecomposedInverse {
       b.resize(static_cast<Eigen::Index>(dofs.size()));
       for (size_t k = 0; k < dofs.size(); ++k) b[k] = v[k] * q[dofs[k]];
       solvers_[s].solve(b, sol_[s]);
-      sol_[s].array() *= merge_weights_[s].array();
+      if (node_merge_weights_.empty()) sol_[s].array() *= merge_weights_[s].array();
     });
     r.resize(q.size());
     tbb::parallel_for(tbb::blocked_range<Index>(0, static_cast<Index>(q.size()), 4096),
@@ -212,7 +224,7 @@ class DecomposedInverse {
                           double sum = 0.0;
                           for (Index k = owner_offsets_[i]; k < owner_offsets_[i + 1]; ++k)
                             sum += sol_[owners_[k].subdomain][owners_[k].local];
-                          r[i] = sum;
+                          r[i] = node_merge_weights_.empty() ? sum : node_merge_weights_[i] * sum;
                         }
                       });
     backend_.merge_sum(r);
@@ -303,6 +315,7 @@ class DecomposedInverse {
   std::vector<Index> owner_offsets_;
   std::vector<Owner> owners_;
   std::vector<Vector> restrict_weights_, merge_weights_;  ///< Vᵢ, Wᵢ per local DOF
+  std::vector<double> node_merge_weights_;  ///< Wᵢ per global DOF where it is the same for all i, else empty
   bool use_coarse_ = false;          ///< a coarse basis was given and there are ≥ 2 subdomains
   SparseMatrix coarse_;              ///< Z (num_dofs × coarse dimension), empty: one-level
   SparseMatrix hessian_coarse_;      ///< H·Z at the last refresh
