@@ -263,8 +263,8 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   // Default: one subdomain per kVerticesPerSubdomain vertices (one for every shipped mesh). A
   // static UV solve has no mass term to localize the response, and its motion from the start
   // map is global: split into subdomains, DOT needs 10-40x the iterations of one subdomain
-  // (camelhead, 2 threads: 38 with one subdomain; 397 / 4,461 with 2 / 4 and one level, 782 /
-  // 1,405 with the affine coarse level), more than the parallel factorization saves on a few
+  // (camelhead, 2 threads: 38 with one subdomain; 786 / 4,589 with 2 / 4 and one level, 488 /
+  // 1,382 with the affine coarse level), more than the parallel factorization saves on a few
   // cores.
   const Index parts = options.subdomains > 0 ? options.subdomains : std::max<Index>(1, (n + kVerticesPerSubdomain - 1) / kVerticesPerSubdomain);
   context.parts = PartCount{parts, 0};
