@@ -27,6 +27,7 @@
 #include "dd_opt/linear/blas_threads.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/parallel/shared_memory_backend.hpp"
+#include "dd_opt/solvers/fallback.hpp"
 #include "dd_opt/solvers/initial_inverse_hessian.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
 
@@ -69,12 +70,17 @@ struct DecomposedInverseOptions {
   /// k·(subdomains); per application four sparse products (with Z, H·Z and their transposes)
   /// and two dense ones with E⁺.
   Eigen::MatrixXd coarse_basis;
+  /// Retries of a subdomain factorization that fails, with that subdomain's diagonal shifted
+  /// (solvers/fallback.hpp; `gradient_descent_last` does not apply). Off: a failed subdomain
+  /// fails the refresh.
+  FallbackOptions fallback;
 };
 
 /// Counters and times of the decomposed operator (cumulative).
 struct DecomposedInverseStats {
   int refreshes = 0;
   int coarse_dimension = 0;  ///< columns of the coarse basis Z (0: one-level)
+  int shifted_factorizations = 0;  ///< subdomain factorizations that needed a diagonal shift (fallback)
   double hessian_s = 0.0, factorization_s = 0.0, back_solve_s = 0.0;
 };
 
@@ -89,8 +95,11 @@ class DecomposedInverse {
         matrices_(objective.hessian_pattern(), decomposition_) {
     if (decomposition_.num_nodes * decomposition_.dofs_per_node != objective.num_dofs())
       throw std::invalid_argument("DecomposedInverse: decomposition does not match the objective's DOFs");
+    if (std::string error; !options_.fallback.validate(&error))
+      throw std::invalid_argument("DecomposedInverse: " + error);
     const Index ns = decomposition_.num_subdomains();
     solvers_.reserve(ns);
+    shifts_.assign(static_cast<size_t>(ns), 0.0);
     for (Index s = 0; s < ns; ++s) solvers_.emplace_back(options_.linear_solver);
     rhs_.resize(ns);
     sol_.resize(ns);
@@ -167,11 +176,25 @@ class DecomposedInverse {
     const ScopedSingleThreadedBlas single_threaded_blas(decomposition_.num_subdomains() > 1);
     backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
       matrices_.gather(H_, s);
-      const LinearSolverStatus st =
+      LinearSolverStatus st =
           analyzed_ ? solvers_[s].factorize(matrices_.matrix(s)) : solvers_[s].compute(matrices_.matrix(s));
+      shifts_[s] = 0.0;
+      if (options_.fallback.enabled && detail::shift_may_help(st)) {
+        // Only the failed subdomain is shifted, from the first level (the unshifted one just failed).
+        SparseMatrix shifted;
+        const detail::ShiftedFactorization f = detail::factorize_with_fallback(
+            solvers_[s], matrices_.matrix(s), true, options_.fallback, 1, shifted, [] { return true; });
+        st = f.status;
+        if (f.accepted) shifts_[s] = f.shift;
+      }
       if (st != LinearSolverStatus::kSuccess) failed = static_cast<int>(s);
     });
     analyzed_ = true;
+    shift_ = 0.0;
+    for (double d : shifts_) {
+      shift_ = std::max(shift_, d);
+      stats_.shifted_factorizations += d > 0.0;
+    }
     if (use_coarse_) {
       build_coarse_space(objective);  // against the current fixed set, which may change between solves
       factorize_coarse();
@@ -250,6 +273,8 @@ class DecomposedInverse {
   std::string name() const { return "decomposed-hessian"; }
   const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }
   int factorizations() const { return factorizations_; }
+  /// The largest relative diagonal shift among the current subdomain factorizations (0: none).
+  double shift() const { return valid_ ? shift_ : 0.0; }
 
   const Decomposition& decomposition() const { return decomposition_; }
   const SubdomainMatrices& subdomain_matrices() const { return matrices_; }
@@ -311,6 +336,8 @@ class DecomposedInverse {
   Backend backend_;
   SubdomainMatrices matrices_;
   std::vector<SparseCholesky> solvers_;
+  std::vector<double> shifts_;  ///< per subdomain, the shift of its current factorization
+  double shift_ = 0.0;
   std::vector<Vector> rhs_, sol_;
   std::vector<Index> owner_offsets_;
   std::vector<Owner> owners_;

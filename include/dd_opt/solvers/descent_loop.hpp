@@ -55,6 +55,10 @@ struct DirectionStatus {
   TerminationType failure = TerminationType::kLinearSolverFailed;  ///< meaningful when !ok
   std::string message;
   double initial_step = 1.0;  ///< line search start step for this direction
+  /// How the direction was obtained (solvers/fallback.hpp), copied into the iteration's record:
+  /// the relative diagonal shift of its matrix (0: none), and whether it is the fallback −g.
+  double hessian_shift = 0.0;
+  bool gradient_descent = false;
 };
 
 namespace detail {
@@ -151,6 +155,10 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       t.direction += sw.seconds();
     }
     rec.step = ls.step;
+    rec.hessian_shift = dir.hessian_shift;
+    rec.gradient_descent = dir.gradient_descent;
+    if (dir.hessian_shift > 0.0) ++book.summary.regularized_iterations;
+    if (dir.gradient_descent) ++book.summary.gradient_descent_iterations;
     rec.step_norm = base == &x ? ls.step * p.norm() : (x_new - x).norm();
     if (f_new < f || g_new.squaredNorm() < g.squaredNorm())
       stalled = 0;

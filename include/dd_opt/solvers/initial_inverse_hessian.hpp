@@ -20,9 +20,11 @@
 
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/solvers/descent_loop.hpp"
+#include "dd_opt/solvers/fallback.hpp"
 
 #include <algorithm>
 #include <concepts>
+#include <stdexcept>
 #include <string>
 
 namespace dd_opt {
@@ -170,12 +172,22 @@ concept RefreshableOperator = requires(Op& op, const P& objective, const Vector&
 };
 
 /// H₀ = the PSD-projected Hessian at a lagged point, factorized once per refresh (L-BFGS-H).
+///
+/// With `fallback.enabled`, a refresh whose factorization fails is retried with the diagonal
+/// shifted (solvers/fallback.hpp), from unshifted at every refresh; `shift()` is the shift of
+/// the current factorization, which every direction built on it records. Every attempt counts
+/// as a factorization. When all shifts fail, the refresh returns the failure status.
 template <SecondOrderObjective P>
 class LaggedHessianInverse {
  public:
+  /// @throws std::invalid_argument if `fallback` does not validate.
   explicit LaggedHessianInverse(HessianRefresh refresh = HessianRefresh::kEverySolve,
-                                LinearSolverType type = LinearSolverType::kCholmodSupernodal)
-      : refresh_(refresh), solver_(type) {}
+                                LinearSolverType type = LinearSolverType::kCholmodSupernodal,
+                                FallbackOptions fallback = {})
+      : refresh_(refresh), solver_(type), fallback_(fallback) {
+    std::string error;
+    if (!fallback_.validate(&error)) throw std::invalid_argument("LaggedHessianInverse: " + error);
+  }
 
   /// Evaluates and factorizes the Hessian at `x` now.
   LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t) {
@@ -185,10 +197,20 @@ class LaggedHessianInverse {
       t.hessian += sw.seconds();
     }
     detail::Stopwatch sw;
-    const LinearSolverStatus s = analyzed_ ? solver_.factorize(H_) : solver_.compute(H_);
+    LinearSolverStatus s;
+    shift_ = 0.0;
+    if (fallback_.enabled) {
+      const detail::ShiftedFactorization f =
+          detail::factorize_with_fallback(solver_, H_, analyzed_, fallback_, 0, shifted_, [] { return true; });
+      s = f.status;
+      shift_ = f.accepted ? f.shift : 0.0;
+      factorizations_ += f.factorizations;
+    } else {
+      s = analyzed_ ? solver_.factorize(H_) : solver_.compute(H_);
+      ++factorizations_;
+    }
     analyzed_ = true;
     t.factorization += sw.seconds();
-    ++factorizations_;
     valid_ = s == LinearSolverStatus::kSuccess;
     return s;
   }
@@ -201,11 +223,15 @@ class LaggedHessianInverse {
   std::string name() const { return "lagged-hessian"; }
   const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }
   int factorizations() const { return factorizations_; }
+  /// Relative diagonal shift of the current factorization (0: unshifted or none).
+  double shift() const { return shift_; }
 
  private:
   HessianRefresh refresh_;
   SparseCholesky solver_;
-  SparseMatrix H_;
+  FallbackOptions fallback_;
+  double shift_ = 0.0;
+  SparseMatrix H_, shifted_;
   Vector scratch_;
   bool analyzed_ = false;
   bool valid_ = false;
@@ -215,8 +241,9 @@ class LaggedHessianInverse {
 /// `LaggedHessianInverse` for `objective`'s type, without spelling it.
 template <SecondOrderObjective P>
 LaggedHessianInverse<P> make_lagged_hessian_inverse(const P&, HessianRefresh refresh = HessianRefresh::kEverySolve,
-                                                    LinearSolverType type = LinearSolverType::kCholmodSupernodal) {
-  return LaggedHessianInverse<P>(refresh, type);
+                                                    LinearSolverType type = LinearSolverType::kCholmodSupernodal,
+                                                    FallbackOptions fallback = {}) {
+  return LaggedHessianInverse<P>(refresh, type, fallback);
 }
 
 }  // namespace dd_opt

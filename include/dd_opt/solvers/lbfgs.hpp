@@ -72,6 +72,7 @@ class LbfgsDirection {
     if (!(g.dot(p) < 0.0)) p = -g;  // the initial operator itself failed to give descent
     DirectionStatus status;
     status.initial_step = initial_step(g, p);
+    if constexpr (requires { op_.shift(); }) status.hessian_shift = op_.shift();  // a lagged operator's fallback
     t.direction += sw.seconds() ;
     return status;
   }

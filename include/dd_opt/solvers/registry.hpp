@@ -66,6 +66,11 @@ struct MethodContext {
   /// the caller's stopping test and callback.
   LbfgsOptions options;
   LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
+  /// The fallback chain of second-order directions (solvers/fallback.hpp), off by default: PN's
+  /// (regularized Newton, then gradient descent) and the lagged operators' (lbfgs-h, lbfgs-jh,
+  /// dot, gsdd: shifted refactorization). lbfgs-hi's incomplete factor, lbfgs-pd's constant
+  /// matrix and AQP's proxy do not use it.
+  FallbackOptions fallback;
   /// When lagged Hessians (lbfgs-h, lbfgs-hi, lbfgs-jh, dot, gsdd) are refreshed: at the start
   /// of a solve, and inside it (`options.in_solve_refresh`, which every lagged method applies).
   HessianRefresh refresh = HessianRefresh::kEverySolve;
@@ -134,6 +139,7 @@ class NewtonMethod final : public Method<P> {
   explicit NewtonMethod(const MethodContext<P>& c) : objective_(*c.objective) {
     static_cast<SolverOptions&>(options_) = c.options;
     options_.linear_solver = c.linear_solver;
+    options_.fallback = c.fallback;
   }
   std::string name() const override { return "pn"; }
   SolverSummary solve(Vector& x) override { return solve_projected_newton(objective_, x, options_); }
@@ -235,7 +241,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
         [](const MethodContext<P>& c) {
           LbfgsOptions o = c.options;
           return std::make_unique<detail::LbfgsMethod<P, LaggedHessianInverse<P>>>(
-              "lbfgs-h", *c.objective, LaggedHessianInverse<P>(c.refresh, c.linear_solver), o);
+              "lbfgs-h", *c.objective, LaggedHessianInverse<P>(c.refresh, c.linear_solver, c.fallback), o);
         });
   r.add("lbfgs-pd", "L-BFGS whose initial inverse Hessian is a constant matrix (Liu et al. 2017: M + h^2 L)",
         [](const MethodContext<P>& c) {
@@ -269,7 +275,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           const Index parts = std::min<Index>(c.parts.resolve(inc.num_nodes), inc.num_nodes);
           Decomposition d = Decomposition::non_overlapping(
               inc.num_nodes, MetisPartitioner().partition_nodes(inc, parts), parts, static_cast<int>(dofs));
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}};
+          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "lbfgs-jh", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
         });
@@ -287,7 +293,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           o.keep_records = c.options.keep_records;
           o.history = c.options.history;
           o.in_solve_refresh = c.options.in_solve_refresh;
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, c.coarse_basis};
+          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, c.coarse_basis, c.fallback};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), o);
         });
@@ -304,7 +310,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           GsddOptions o;
           static_cast<SolverOptions&>(o) = c.options;
           o.in_solve_refresh = c.options.in_solve_refresh;
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}};
+          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
           return std::make_unique<detail::GsddMethod<P>>(
               *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));
         });

@@ -69,6 +69,10 @@ struct IterationRecord {
   double directional_derivative = 0.0;  ///< gᵀp before the step
   int line_search_evaluations = 0;
   bool restarted = false;        ///< L-BFGS history was reset (non-descent direction)
+  /// Relative diagonal shift δ of the matrix behind the direction (solvers/fallback.hpp): PN's
+  /// Hessian or a lagged operator's; 0 when unshifted.
+  double hessian_shift = 0.0;
+  bool gradient_descent = false;  ///< the fallback chain ended in the steepest-descent direction −g
   PhaseTimes time;
 };
 
@@ -85,6 +89,8 @@ struct SolverSummary {
   long long line_search_evaluations = 0;
   int factorizations = 0;
   int restarts = 0;
+  int regularized_iterations = 0;       ///< accepted iterations whose matrix was shifted (fallback chain)
+  int gradient_descent_iterations = 0;  ///< accepted iterations along −g (end of the fallback chain)
   PhaseTimes time;
   std::vector<IterationRecord> records;  ///< records[0] = start, records[k] = after iteration k
 
@@ -113,11 +119,22 @@ struct SolverSummary {
                   line_search_evaluations, factorizations, restarts, time.gradient, time.hessian,
                   time.factorization, time.direction, time.line_search, time.total);
     out += buf;
+    if (regularized_iterations > 0 || gradient_descent_iterations > 0) {
+      std::snprintf(buf, sizeof buf, "  fallbacks: regularized iterations %d, gradient-descent iterations %d\n",
+                    regularized_iterations, gradient_descent_iterations);
+      out += buf;
+    }
     out += "  iter        energy      |g|         step   ls\n";
     for (const auto& r : records) {
-      std::snprintf(buf, sizeof buf, "  %4d  %.10e  %.3e  %.3e  %3d%s\n", r.iteration, r.energy, r.gradient_norm,
+      std::snprintf(buf, sizeof buf, "  %4d  %.10e  %.3e  %.3e  %3d%s", r.iteration, r.energy, r.gradient_norm,
                     r.step, r.line_search_evaluations, r.restarted ? "  (restart)" : "");
       out += buf;
+      if (r.hessian_shift > 0.0) {
+        std::snprintf(buf, sizeof buf, "  (shift %.0e)", r.hessian_shift);
+        out += buf;
+      }
+      if (r.gradient_descent) out += "  (gradient descent)";
+      out += "\n";
     }
     return out;
   }
@@ -140,6 +157,8 @@ struct SolverSummary {
                      {"line_search_evaluations", line_search_evaluations},
                      {"factorizations", factorizations},
                      {"restarts", restarts},
+                     {"regularized_iterations", regularized_iterations},
+                     {"gradient_descent_iterations", gradient_descent_iterations},
                      {"time_s", times(time)}};
     if (with_records) {
       auto& rec = j["records"] = nlohmann::json::array();
@@ -152,6 +171,8 @@ struct SolverSummary {
                        {"directional_derivative", r.directional_derivative},
                        {"line_search_evaluations", r.line_search_evaluations},
                        {"restarted", r.restarted},
+                       {"hessian_shift", r.hessian_shift},
+                       {"gradient_descent", r.gradient_descent},
                        {"time_s", times(r.time)}});
     }
     return j;

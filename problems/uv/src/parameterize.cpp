@@ -73,23 +73,14 @@ struct UvModel {
 
 using Distortion = isotropic::SimplexEnergy<UvModel, 2>;
 
-/// The distortion objective with its PSD-projected Hessian's diagonal raised by a relative
-/// `kDiagonalShift`. A Tutte start can hold faces a million times smaller than their rest size,
-/// so the projected Hessian spans 14 orders of magnitude and is only semi-definite (clamped
-/// twist modes); rounding then breaks its Cholesky factorization. D^½(D^-½ H D^-½ + δI)D^½ is
-/// positive definite for any PSD H with a positive diagonal, scale-free, and changes Newton-type
-/// directions by O(δ) only.
+/// The distortion objective, with the pinned DOFs DOT's coarse level needs. Its PSD-projected
+/// Hessian is only semi-definite on a Tutte start (see `parameterize`, which turns the solvers'
+/// fallback chain on for it).
 class UvObjective {
  public:
-  static constexpr double kDiagonalShift = 1e-9;
   using Inner = ElementObjective<Distortion>;
 
-  UvObjective(Index n, Distortion energy) : inner_(n, std::move(energy)) {
-    const SparseMatrix& P = inner_.hessian_pattern();
-    for (Index j = 0; j < P.outerSize(); ++j)
-      for (Index k = P.outerIndexPtr()[j]; k < P.outerIndexPtr()[j + 1]; ++k)
-        if (P.innerIndexPtr()[k] == j) diagonal_.push_back(k);
-  }
+  UvObjective(Index n, Distortion energy) : inner_(n, std::move(energy)) {}
   Inner& inner() { return inner_; }
   const Inner& inner() const { return inner_; }
   /// The pinned DOFs (what DOT's coarse level must leave at zero).
@@ -101,9 +92,7 @@ class UvObjective {
   double value(const Vector& x) const { return inner_.value(x); }
   double value_gradient(const Vector& x, Vector& g) const { return inner_.value_gradient(x, g); }
   double value_gradient_hessian(const Vector& x, Vector& g, SparseMatrix& H) const {
-    const double f = inner_.value_gradient_hessian(x, g, H);
-    for (Index k : diagonal_) H.valuePtr()[k] *= 1.0 + kDiagonalShift;
-    return f;
+    return inner_.value_gradient_hessian(x, g, H);
   }
   const SparseMatrix& hessian_pattern() const { return inner_.hessian_pattern(); }
   double max_feasible_step(const Vector& x, const Vector& dx) const { return inner_.max_feasible_step(x, dx); }
@@ -111,7 +100,6 @@ class UvObjective {
 
  private:
   Inner inner_;
-  std::vector<Index> diagonal_;
 };
 using Objective = UvObjective;
 
@@ -249,6 +237,13 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   context.options.stopping.min_iterations = 0;
   context.options.history = options.history;
   context.options.keep_records = true;
+  // A Tutte start can hold faces a million times smaller than their rest size, so the projected
+  // Hessian spans 14 orders of magnitude and is only semi-definite (clamped twist modes);
+  // rounding then breaks its Cholesky factorization. The fallback chain refactorizes such a
+  // matrix with its diagonal raised by a relative 1e-9 first, D^½(D^-½ H D^-½ + δI)D^½, which is
+  // positive definite for any PSD H with a positive diagonal and changes Newton-type directions
+  // by O(δ) only — and leaves the matrices that factorize as they are.
+  context.fallback.enabled = true;
   // Lagged-Hessian methods refresh their matrix as the map travels from its start (the others
   // have no lagged matrix and ignore this).
   context.options.in_solve_refresh = {options.refresh_interval, options.refresh_energy_drop};
