@@ -1,16 +1,22 @@
 // Micro-benchmark of the isotropic hot path (not a test): ns per element of
 // SimplexEnergy<FixedCorotational, 3>::eval for value, value + gradient and
 // value + gradient + projected Hessian, on random deformation gradients near rotations, plus the
-// signed SVD on its own and Eigen's JacobiSVD for scale.
+// signed SVD on its own and Eigen's JacobiSVD for scale; then the same FCR written once for
+// automatic differentiation (dd_opt::isotropic::make_auto_simplex_energy), over the 9 entries of
+// F and over the 12 vertex DOFs, with and without the PSD projection, and the FCR density
+// differentiated by Eigen's AutoDiffScalar (plain for gradients, nested for Hessians) to compare
+// dual-number types.
 //
 // Usage: bench_isotropic [num_elements = 100000] [repetitions = 7]
 // Single-threaded; reports the minimum over repetitions of the per-thread CPU time (robust to
 // other load on the machine) and the matching wall time.
 
+#include "dd_opt/isotropic/auto_simplex_energy.hpp"
 #include "dd_opt/isotropic/isotropic.hpp"
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <unsupported/Eigen/AutoDiff>
 
 #include <algorithm>
 #include <chrono>
@@ -31,6 +37,17 @@ double thread_cpu_seconds() {
 
 volatile double g_sink = 0.0;
 
+// The fixed-corotational density μ Σ(σᵢ − 1)² + λ/2 (J − 1)², written once for every scalar type.
+struct AutoFcr {
+  double mu, lambda;
+  template <class M>
+  auto operator()(const M& F) const {
+    const auto J = F.determinant();
+    return mu * (F.squaredNorm() - 2.0 * dd_opt::isotropic::signed_singular_value_sum(F) + 3.0) +
+           0.5 * lambda * (J - 1.0) * (J - 1.0);
+  }
+};
+
 /// Runs `body()` (one pass over all elements) `reps` times; prints min CPU and wall ns/element.
 template <class Body>
 void measure(const char* name, int num, int reps, Body body) {
@@ -48,6 +65,16 @@ void measure(const char* name, int num, int reps, Body body) {
 }
 
 }  // namespace
+
+// value_of for Eigen's AutoDiffScalar (found by argument-dependent lookup), so that the same
+// density runs on it.
+namespace Eigen {
+template <class D>
+double value_of(const AutoDiffScalar<D>& x) {
+  using dd_opt::value_of;
+  return value_of(x.value());
+}
+}  // namespace Eigen
 
 int main(int argc, char** argv) {
   using namespace dd_opt::isotropic;
@@ -128,6 +155,112 @@ int main(int argc, char** argv) {
     Eigen::Matrix<double, 9, 9> C;
     const FixedCorotational model{lame.mu, lame.lambda};
     for (int e = 0; e < num; ++e) s += density_derivatives(model, F[e], &P, &C) + C(2, 7);
+    return s;
+  });
+
+  // The same energy from AutoFcr: rest vertices 0, D's columns per tet.
+  Eigen::MatrixXd rest(4 * num, 3);
+  Eigen::MatrixXi tets(num, 4);
+  for (int e = 0; e < num; ++e) {
+    rest.row(4 * e).setZero();
+    for (int k = 0; k < 3; ++k) rest.row(4 * e + k + 1) = Dm[e].col(k).transpose();
+    for (int a = 0; a < 4; ++a) tets(e, a) = 4 * e + a;
+  }
+  const AutoFcr fcr{lame.mu, lame.lambda};
+  const auto automatic = make_auto_simplex_energy<3>(rest, tets, fcr);
+  dd_opt::AutoEnergyOptions exact;
+  exact.project_hessian = false;
+  const auto automatic_exact = make_auto_simplex_energy<3>(rest, tets, fcr, exact);
+  measure("automatic FCR (9 F variables) value", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) s += automatic.eval(e, x[e], nullptr, nullptr);
+    return s;
+  });
+  measure("automatic FCR value + gradient", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) s += automatic.eval(e, x[e], &g, nullptr) + g[0];
+    return s;
+  });
+  measure("automatic FCR value + gradient + Hessian", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) s += automatic.eval(e, x[e], &g, &H) + g[0] + H(3, 5);
+    return s;
+  });
+  measure("automatic FCR ... + exact Hessian (no projection)", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) s += automatic_exact.eval(e, x[e], &g, &H) + g[0] + H(3, 5);
+    return s;
+  });
+  // Over the 12 vertex DOFs: the value function forms F itself.
+  std::vector<Mat<3>> Dm_inverse(num);
+  for (int e = 0; e < num; ++e) Dm_inverse[e] = Dm[e].inverse();
+  auto over_dofs = [&](const auto& xl, dd_opt::Index e) {
+    using T = dd_opt::ScalarOf<decltype(xl)>;
+    Eigen::Matrix<T, 3, 3> Ds;
+    for (int k = 0; k < 3; ++k) Ds.col(k) = xl.template segment<3>(3 * k + 3) - xl.template head<3>();
+    return weights[e] * fcr(Eigen::Matrix<T, 3, 3>(Ds * Dm_inverse[e]));
+  };
+  const auto automatic_dofs = dd_opt::make_auto_energy<4, 3>(simplices, over_dofs);
+  measure("automatic FCR (12 DOF variables) value + gradient", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) s += automatic_dofs.eval(e, x[e], &g, nullptr) + g[0];
+    return s;
+  });
+  measure("automatic FCR (12 DOF variables) ... + Hessian", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) s += automatic_dofs.eval(e, x[e], &g, &H) + g[0] + H(3, 5);
+    return s;
+  });
+  // The density alone (no chain rule, no projection) with Eigen's AutoDiffScalar and dd_opt::Dual.
+  using Gradient9 = Eigen::Matrix<double, 9, 1>;
+  using Eigen1 = Eigen::AutoDiffScalar<Gradient9>;
+  using Eigen2 = Eigen::AutoDiffScalar<Eigen::Matrix<Eigen1, 9, 1>>;
+  measure("FCR density gradient, Eigen AutoDiffScalar", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) {
+      Eigen::Matrix<Eigen1, 3, 3> Fa;
+      for (int i = 0; i < 9; ++i) Fa(i) = Eigen1(F[e](i), 9, i);
+      s += fcr(Fa).derivatives()[4];
+    }
+    return s;
+  });
+  measure("FCR density gradient, dd_opt::Dual<9, false>", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) {
+      const auto u = dd_opt::make_variables<dd_opt::Dual<9, false>, 9>(Gradient9(Eigen::Map<const Gradient9>(F[e].data())));
+      s += fcr(Eigen::Map<const Eigen::Matrix<dd_opt::Dual<9, false>, 3, 3>>(u.data()).eval()).gradient()[4];
+    }
+    return s;
+  });
+  measure("FCR density Hessian, nested Eigen AutoDiffScalar", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) {
+      Eigen::Matrix<Eigen2, 3, 3> Fa;
+      for (int i = 0; i < 9; ++i) {
+        Fa(i).value() = Eigen1(F[e](i), 9, i);
+        Fa(i).derivatives().resize(9);
+        for (int j = 0; j < 9; ++j) Fa(i).derivatives()[j] = Eigen1(i == j ? 1.0 : 0.0, Gradient9::Zero());
+      }
+      s += fcr(Fa).derivatives()[4].derivatives()[2];
+    }
+    return s;
+  });
+  measure("FCR density Hessian, dd_opt::Dual<9, true>", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) {
+      const auto u = dd_opt::make_variables<dd_opt::Dual<9, true>, 9>(Gradient9(Eigen::Map<const Gradient9>(F[e].data())));
+      s += fcr(Eigen::Map<const Eigen::Matrix<dd_opt::Dual<9, true>, 3, 3>>(u.data()).eval()).hessian()(4, 2);
+    }
+    return s;
+  });
+  measure("9x9 PSD projection (project_psd) of the Hessian", num, reps, [&] {
+    double s = 0.0;
+    for (int e = 0; e < num; ++e) {
+      const auto u = dd_opt::make_variables<dd_opt::Dual<9, true>, 9>(Gradient9(Eigen::Map<const Gradient9>(F[e].data())));
+      Eigen::Matrix<double, 9, 9> M = fcr(Eigen::Map<const Eigen::Matrix<dd_opt::Dual<9, true>, 3, 3>>(u.data()).eval()).hessian();
+      dd_opt::project_psd(M);
+      s += M(4, 2);
+    }
     return s;
   });
   return 0;

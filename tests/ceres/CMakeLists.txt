@@ -2,9 +2,10 @@
 # independently as Ceres cost functions / first-order functions, minimized by Ceres, and the
 # minima compared with dd_opt's. Turn off with -DDD_OPT_WITH_CERES_TESTS=OFF.
 find_package(Ceres 2.1 REQUIRED)
+# test_ceres_neo_hookean.cpp also checks an automatic energy of problems/isotropic.
 dd_opt_add_test(test_ceres
   SOURCES test_ceres_springs.cpp test_ceres_neo_hookean.cpp
-  LIBS Ceres::ceres)
+  LIBS Ceres::ceres dd_opt::isotropic)
 if(TARGET dd_opt_deform)
   # problems/deform against Ceres: its own executable, so the others need not rebuild.
   dd_opt_add_test(test_ceres_deform

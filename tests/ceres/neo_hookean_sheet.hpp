@@ -5,8 +5,10 @@
 //     A · ψ(F),   ψ = μ/2 (‖F‖² − 2) − μ log J + λ/2 (log J)²,   +∞ for J ≤ 0.
 //
 // dd_opt side: hand-written first Piola stress and its derivative, chained through the constant
-// 4×6 map x ↦ vec(F); the 6×6 element Hessian is made PSD by clamping its eigenvalues at zero.
+// 4×6 map x ↦ vec(F); the 6×6 element Hessian is made PSD by dd_opt::project_psd (eigenvalues
+// clamped at zero).
 
+#include "dd_opt/diff/psd_projection.hpp"
 #include "dd_opt/energy/element_energy.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
 
@@ -108,8 +110,9 @@ class NeoHookeanTriangles {
     if (g) *g = area_[e] * D_[e].transpose() * P;
     if (H) {
       const Mat6 He = area_[e] * D_[e].transpose() * C * D_[e];
-      Eigen::SelfAdjointEigenSolver<Mat6> eig(He);
-      *H = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).asDiagonal() * eig.eigenvectors().transpose();
+      Mat6 projected = He;
+      dd_opt::project_psd(projected);
+      *H = projected;
     }
     return area_[e] * psi;
   }

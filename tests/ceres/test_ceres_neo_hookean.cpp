@@ -13,6 +13,7 @@
 
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
+#include "dd_opt/isotropic/auto_simplex_energy.hpp"
 
 #include <cmath>
 #include <vector>
@@ -153,5 +154,30 @@ TEST_CASE("neo-Hookean sheet: dd_opt PN and L-BFGS reach the Ceres L-BFGS minimu
   CHECK(objective.value(ref.x) == doctest::Approx(ref.energy).epsilon(1e-13));
   // A large, nonlinear deformation (the sheet is 1.1 × 0.9).
   CHECK((ref.x - mesh.rest).cwiseAbs().maxCoeff() > 0.5);
+  ceres_check::check_dd_opt_against(objective, mesh.rest, ref);
+}
+
+TEST_CASE("neo-Hookean sheet as an automatic energy: dd_opt PN and L-BFGS reach the Ceres L-BFGS minimum") {
+  // The density written once, differentiated by dd_opt::Dual; Ceres differentiates its own
+  // functor (SheetEnergy above) with Jets.
+  auto neo_hookean = [](const auto& F) {
+    using T = dd_opt::ScalarOf<decltype(F)>;
+    const T J = F.determinant();
+    if (!(J > 0.0)) return T(std::numeric_limits<double>::infinity());
+    const T logJ = log(J);
+    return T(0.5 * kMu * (F.squaredNorm() - 2.0) - kMu * logJ + 0.5 * kLambda * logJ * logJ);
+  };
+  const SheetMesh mesh(kNx, kNy, kSpacing);
+  const Reference ref = ceres_sheet(mesh);
+  Eigen::MatrixXd rest(mesh.num_nodes(), 2);
+  for (int v = 0; v < mesh.num_nodes(); ++v) rest.row(v) << mesh.rest[2 * v], mesh.rest[2 * v + 1];
+  Eigen::MatrixXi triangles(static_cast<Eigen::Index>(mesh.triangles.size()), 3);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int a = 0; a < 3; ++a) triangles(static_cast<Eigen::Index>(t), a) = mesh.triangles[t][a];
+  dd_opt::ElementObjective objective(
+      mesh.num_nodes(), dd_opt::isotropic::make_auto_simplex_energy<2>(rest, triangles, neo_hookean),
+      dd_opt::NodalQuadratic<2>(std::vector<double>(mesh.num_nodes(), kPullWeight), mesh.shifted(kPullX, kPullY)));
+  objective.set_fixed_dofs(mesh.fixed_mask());
+  CHECK(objective.value(ref.x) == doctest::Approx(ref.energy).epsilon(1e-13));
   ceres_check::check_dd_opt_against(objective, mesh.rest, ref);
 }

@@ -29,8 +29,10 @@
 /// Hessian at all.
 
 #include <Eigen/Core>
+#include <Eigen/LU>  // determinant() of matrices of duals
 
 #include <cmath>
+#include <compare>
 #include <type_traits>
 
 namespace dd_opt {
@@ -58,11 +60,15 @@ class Dual {
 
   double value() const { return value_; }
   const GradientType& gradient() const { return gradient_; }
-  /// The Hessian; only for `Dual<n, true>`.
-  const HessianType& hessian() const
+  /// The Hessian (symmetric); only for `Dual<n, true>`.
+  HessianType hessian() const
     requires kWithHessian
   {
-    return hessian_;
+    HessianType H;
+    int k = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < n; ++i) H(i, j) = H(j, i) = hessian_[k++];
+    return H;
   }
 
   /// f(this) for a scalar function with f(v) = `f`, f'(v) = `d1`, f''(v) = `d2` (chain rule).
@@ -72,7 +78,7 @@ class Dual {
     r.gradient_.noalias() = d1 * gradient_;
     if constexpr (kWithHessian) {
       r.hessian_.noalias() = d1 * hessian_;
-      r.hessian_.noalias() += (d2 * gradient_) * gradient_.transpose();
+      add_symmetric_outer(r.hessian_, d2 * gradient_, gradient_);
     }
     return r;
   }
@@ -136,8 +142,8 @@ class Dual {
     if constexpr (kWithHessian) {
       r.hessian_.noalias() = a.value_ * b.hessian_;
       r.hessian_.noalias() += b.value_ * a.hessian_;
-      r.hessian_.noalias() += a.gradient_ * b.gradient_.transpose();
-      r.hessian_.noalias() += b.gradient_ * a.gradient_.transpose();
+      add_symmetric_outer(r.hessian_, a.gradient_, b.gradient_);
+      add_symmetric_outer(r.hessian_, b.gradient_, a.gradient_);
     }
     return r;
   }
@@ -151,11 +157,24 @@ class Dual {
  private:
   struct NoInit {};
   explicit Dual(NoInit) {}
+  // The Hessian is symmetric: its lower triangle, packed column by column, is all that is
+  // stored and updated (n(n+1)/2 entries instead of n²).
+  static constexpr int kPacked = kWithHessian ? n * (n + 1) / 2 : 0;
+  using PackedHessian = Eigen::Matrix<double, kPacked, 1>;
+
+  /// H += lower triangle of u vᵀ (packed).
+  static void add_symmetric_outer(PackedHessian& H, const GradientType& u, const GradientType& v) {
+    int k = 0;
+    for (int j = 0; j < n; ++j) {
+      const int len = n - j;
+      H.segment(k, len).noalias() += v[j] * u.tail(len);
+      k += len;
+    }
+  }
 
   double value_;
   GradientType gradient_;
-  // Only Dual<n, true> stores a Hessian; an empty array costs nothing otherwise.
-  std::conditional_t<kWithHessian, HessianType, Eigen::Matrix<double, 0, 0>> hessian_;
+  PackedHessian hessian_;
 };
 
 template <class T>
