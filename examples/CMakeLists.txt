@@ -1,15 +1,23 @@
-# examples
-add_executable(example_custom_energy custom_energy.cpp)
-target_link_libraries(example_custom_energy PRIVATE dd_opt::dd_opt)
+# examples: each is built and run as a test (label `example`) and fails when its solve does not
+# converge or one of its checks fails.
+set(DD_OPT_EXAMPLES custom_energy mass_spring neo_hookean_membrane graph_smoothing)
+foreach(example IN LISTS DD_OPT_EXAMPLES)
+  add_executable(example_${example} ${example}.cpp)
+  target_link_libraries(example_${example} PRIVATE dd_opt::dd_opt)
+  if(DD_OPT_BUILD_TESTS)
+    add_test(NAME example:${example} COMMAND example_${example})
+    set_tests_properties(example:${example} PROPERTIES LABELS example TIMEOUT 120)
+  endif()
+endforeach()
+
 if(DD_OPT_BUILD_TESTS)
-  add_test(NAME example:custom_energy COMMAND example_custom_energy)
-  # docs/custom-energy.md shows examples/custom_energy.cpp verbatim; this keeps them identical.
+  # docs/custom-energy.md shows custom_energy.cpp verbatim and excerpts of the others; this keeps
+  # them identical (see check_doc_example.cmake).
   add_test(NAME docs:custom_energy_example_in_sync
     COMMAND "${CMAKE_COMMAND}"
       "-DDOC=${PROJECT_SOURCE_DIR}/docs/custom-energy.md"
-      "-DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/custom_energy.cpp"
-      "-DOUT=${CMAKE_CURRENT_BINARY_DIR}/custom_energy_from_doc.cpp"
+      "-DSOURCES=${CMAKE_CURRENT_SOURCE_DIR}/custom_energy.cpp"
+      "-DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/from_doc"
       -P "${CMAKE_CURRENT_SOURCE_DIR}/check_doc_example.cmake")
-  set_tests_properties(example:custom_energy PROPERTIES LABELS example TIMEOUT 120)
   set_tests_properties(docs:custom_energy_example_in_sync PROPERTIES LABELS docs TIMEOUT 60)
 endif()
