@@ -161,3 +161,53 @@ TEST_CASE("signed_singular_value_sum is the signed SVD's sum, with exact first a
     CHECK(rel(sd.gradient(), Eigen::Map<const Eigen::Matrix<double, 9, 1>>(R.data())) < 1e-12);
   }
 }
+
+#include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/solvers/projected_newton.hpp"
+
+TEST_CASE("A compressed neo-Hookean membrane with its exact Hessian: PN stops at the first factorization, the fallback chain solves it") {
+  // A 9 × 9-node unit square of triangles, left and right edges pinned, squeezed to 60 % of its
+  // width: the twist modes of ∂²Ψ/∂F² are negative there (μ + (λ ln J − μ)/J < 0), so the exact
+  // assembled Hessian is indefinite.
+  constexpr int n = 9;
+  Eigen::MatrixXd rest(n * n, 2);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) rest.row(j * n + i) << double(i) / (n - 1), double(j) / (n - 1);
+  Eigen::MatrixXi triangles(2 * (n - 1) * (n - 1), 3);
+  int t = 0;
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const int a = j * n + i;
+      triangles.row(t++) << a, a + 1, a + n + 1;
+      triangles.row(t++) << a, a + n + 1, a + n;
+    }
+  const AutoNeoHookean density{1.0, 10.0};
+  dd_opt::AutoEnergyOptions exact;
+  exact.project_hessian = false;
+  dd_opt::ElementObjective objective(n * n, make_auto_simplex_energy<2>(rest, triangles, density, exact));
+  std::vector<std::uint8_t> fixed(2 * n * n, 0);
+  Eigen::VectorXd x0(2 * n * n);
+  for (int v = 0; v < n * n; ++v) {
+    x0[2 * v] = 0.6 * rest(v, 0);
+    x0[2 * v + 1] = rest(v, 1) + 0.01 * std::sin(7.0 * v);  // off the symmetric state
+    if (v % n == 0 || v % n == n - 1) fixed[2 * v] = fixed[2 * v + 1] = 1;
+  }
+  objective.set_fixed_dofs(fixed);
+  REQUIRE(std::isfinite(objective.value(x0)));
+
+  dd_opt::ProjectedNewtonOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+  Eigen::VectorXd x = x0;
+  const dd_opt::SolverSummary plain = dd_opt::solve_projected_newton(objective, x, options);
+  CHECK(plain.termination == dd_opt::TerminationType::kLinearSolverFailed);
+  CHECK(plain.iterations == 0);
+
+  options.fallback.enabled = true;
+  x = x0;
+  const dd_opt::SolverSummary chain = dd_opt::solve_projected_newton(objective, x, options);
+  INFO(chain.full_report());
+  CHECK(chain.converged());
+  CHECK(chain.regularized_iterations + chain.gradient_descent_iterations > 0);
+  CHECK(chain.final_energy < chain.initial_energy);
+  CHECK(std::isfinite(objective.value(x)));  // no triangle inverted
+}
