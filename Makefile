@@ -2,7 +2,9 @@
 #   make demo     # installs the Debian packages if needed, builds (release) and runs the demo
 #   make test     # the whole test suite: release build + ctest, then ASan/UBSan build + ctest
 # Other targets: deps, build, build-<preset>, test-<preset> (preset: release, debug, asan),
-# bench, bench-large, clean. Every target stops at the first failing command with a non-zero status.
+# build-fuzz, fuzz (each reader fuzzer for a bounded number of executions; part of `make test`),
+# fuzz-long (>= 10^6 executions each), bench, bench-large, clean. Every target stops at the first
+# failing command with a non-zero status.
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
 .NOTPARALLEL:
@@ -23,7 +25,15 @@ BENCH_CMD ?= ./build/release/apps/dd_opt bench $(BENCH_SCENES) --data-dir $(DATA
 BENCH_LARGE_CMD ?= ./build/release/apps/dd_opt bench bench/scenes/armadillo310K_stretch_DOT.txt --data-dir $(DATA_DIR) \
                    --out bench_large_out --frames 10 --repeats 3 --methods dot,pn,lbfgs-pd,lbfgs-h
 
-.PHONY: deps build demo test bench bench-large clean $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
+# `make fuzz` / `make fuzz-long`: the libFuzzer targets of fuzz/ (preset `fuzz`, clang-14), run by
+# fuzz/run.sh: executions per fuzzer, wall-clock cap per fuzzer (s, 0 = none), largest input (bytes).
+FUZZ_RUNS ?= 20000
+FUZZ_TIME ?= 60
+FUZZ_LONG_RUNS ?= 1000000
+FUZZ_LONG_TIME ?= 0
+FUZZ_ARGS ?=
+
+.PHONY: deps build demo test bench bench-large clean build-fuzz fuzz fuzz-long $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
 
 deps:
 	bash scripts/install-deps.sh
@@ -45,7 +55,17 @@ demo: build-release
 	  exit 1; \
 	fi
 
-test: test-release test-asan
+test: test-release test-asan fuzz
+
+build-fuzz: deps
+	cmake --preset fuzz
+	cmake --build --preset fuzz
+
+fuzz: build-fuzz
+	bash fuzz/run.sh --runs $(FUZZ_RUNS) --time $(FUZZ_TIME) $(FUZZ_ARGS)
+
+fuzz-long: build-fuzz
+	bash fuzz/run.sh --runs $(FUZZ_LONG_RUNS) --time $(FUZZ_LONG_TIME) --keep $(FUZZ_ARGS)
 
 bench: build-release
 	$(BENCH_CMD)
@@ -54,4 +74,4 @@ bench-large: build-release
 	$(BENCH_LARGE_CMD)
 
 clean:
-	rm -rf $(addprefix build/,$(PRESETS))
+	rm -rf $(addprefix build/,$(PRESETS) fuzz)

@@ -12,6 +12,7 @@ packages=(
   make g++ cmake ninja-build
   libeigen3-dev libsuitesparse-dev libmetis-dev libtbb-dev libceres-dev
   doctest-dev nlohmann-json3-dev libcli11-dev libfmt-dev libopenblas-dev libpng-dev
+  clang-14 libclang-rt-14-dev
 )
 
 say() { echo "install-deps: $*" >&2; }

@@ -5,6 +5,7 @@ add_library(dd_opt_elastodynamics STATIC
   src/dot_script.cpp
   src/animation.cpp
   src/simulation.cpp
+  src/checkpoint.cpp
   src/admm_pd.cpp
   src/admm_dd.cpp
   src/simulate.cpp

@@ -1,4 +1,5 @@
 #include "dd_opt/elastodynamics/simulation.hpp"
+#include "checkpoint.hpp"
 #include "dd_opt/mesh/geometry.hpp"
 
 #include "dd_opt/assembly/element_objective.hpp"
@@ -71,7 +72,7 @@ void from_matrix(const Eigen::MatrixXd& P, Eigen::VectorXd& x) {
   Eigen::Map<RowMatrix>(x.data(), P.rows(), P.cols()) = P;
 }
 
-constexpr char kCheckpointMagic[8] = {'D', 'D', 'O', 'P', 'T', 'C', 'K', '1'};
+using detail::kCheckpointMagic;
 
 template <class Model, int d>
 class SimulationImpl final : public Simulation {
@@ -204,31 +205,16 @@ class SimulationImpl final : public Simulation {
   }
 
   void load_checkpoint(const std::filesystem::path& path) override {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path.string() + ": cannot open the checkpoint");
-    char magic[8];
-    std::int64_t header[3];
-    in.read(magic, sizeof magic);
-    in.read(reinterpret_cast<char*>(header), sizeof header);
-    if (!in || std::memcmp(magic, kCheckpointMagic, sizeof magic) != 0)
-      throw std::runtime_error(path.string() + ": not a dd_opt checkpoint");
-    if (header[1] != num_nodes() || header[2] != d)
-      throw std::runtime_error(path.string() + ": checkpoint of a mesh with " + std::to_string(header[1]) +
-                               " nodes in " + std::to_string(header[2]) + "D, this scene has " +
-                               std::to_string(num_nodes()) + " in " + std::to_string(d) + "D");
-    Eigen::VectorXd x(x_.size()), v(x_.size()), dx(x_.size());
-    for (Eigen::VectorXd* p : {&x, &v, &dx})
-      in.read(reinterpret_cast<char*>(p->data()), static_cast<std::streamsize>(p->size() * sizeof(double)));
-    if (!in) throw std::runtime_error(path.string() + ": truncated checkpoint");
+    detail::CheckpointState state = detail::read_checkpoint(path, num_nodes(), d, scene_.time.frames);
     // Replay the script to the checkpoint's frame (its motion depends only on its own state).
     script_ = make_script();
     Eigen::MatrixXd P = rest_;
     script_.initialize(P);
-    for (std::int64_t k = 0; k < header[0]; ++k) script_.step(P, h_);
-    x_ = std::move(x);
-    v_ = std::move(v);
-    dx_elastic_ = std::move(dx);
-    frame_ = static_cast<int>(header[0]);
+    for (int k = 0; k < state.frame; ++k) script_.step(P, h_);
+    x_ = std::move(state.x);
+    v_ = std::move(state.v);
+    dx_elastic_ = std::move(state.dx_elastic);
+    frame_ = state.frame;
     apply_fixed_set();
     build_method();
   }
