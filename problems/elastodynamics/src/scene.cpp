@@ -435,6 +435,8 @@ Scene scene_from_json_text(std::string_view text, std::string_view source, const
     doc = json::parse(text.begin(), text.end(), /*cb=*/nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
   } catch (const json::parse_error& e) {
     throw SceneError(std::string(source) + ": JSON syntax error: " + e.what());
+  } catch (const json::exception& e) {  // a number too large for a double (out_of_range.406)
+    throw SceneError(std::string(source) + ": JSON number out of range: " + e.what());
   }
   return scene_from_json(doc, source, base_dir);
 }
