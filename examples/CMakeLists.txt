@@ -16,7 +16,7 @@ if(DD_OPT_BUILD_TESTS)
   add_test(NAME docs:custom_energy_example_in_sync
     COMMAND "${CMAKE_COMMAND}"
       "-DDOC=${PROJECT_SOURCE_DIR}/docs/custom-energy.md"
-      "-DSOURCES=${CMAKE_CURRENT_SOURCE_DIR}/custom_energy.cpp"
+      "-DSOURCES=${CMAKE_CURRENT_SOURCE_DIR}/custom_energy.cpp$<SEMICOLON>${CMAKE_CURRENT_SOURCE_DIR}/mass_spring.cpp$<SEMICOLON>${CMAKE_CURRENT_SOURCE_DIR}/neo_hookean_membrane.cpp"
       "-DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/from_doc"
       -P "${CMAKE_CURRENT_SOURCE_DIR}/check_doc_example.cmake")
   set_tests_properties(docs:custom_energy_example_in_sync PROPERTIES LABELS docs TIMEOUT 60)

@@ -44,14 +44,13 @@ int main() {
   auto gravity = dd_opt::make_auto_energy<1, 2>(nodes, [&](const auto& x, Index) { return weight * x[1]; });
   dd_opt::ElementObjective objective(n * n, springs, gravity);
   objective.set_fixed_dofs(pinned);
+  const dd_opt::SolverSummary pn = dd_opt::solve_projected_newton(objective, positions);
 
   // The automatic derivatives against finite differences, at a state with compressed springs.
   const dd_opt::Vector wiggle = dd_opt::Vector::LinSpaced(positions.size(), 0.0, 50.0).array().sin();
   const dd_opt::FiniteDifferenceReport check = dd_opt::check_energy_derivatives(springs, positions + 0.3 * wiggle);
   std::printf("finite-difference check: %s (gradient error %.1e, Hessian error %.1e)\n", check.ok() ? "ok" : "FAILED",
               check.gradient_error, check.hessian_error);
-
-  const dd_opt::SolverSummary pn = dd_opt::solve_projected_newton(objective, positions);
   std::printf("%s\n", pn.brief_report().c_str());
   std::printf("bottom corners sag to y = %.4f and %.4f (rest: 0)\n", positions[2 * node(0, 0) + 1],
               positions[2 * node(n - 1, 0) + 1]);

@@ -39,12 +39,12 @@ int main() {
     }
   }
   // ψ(F) = μ/2 (|F|² − 2) − μ log J + λ/2 (log J)², J = det F, and +∞ for an inverted triangle.
-  auto membrane = dd_opt::make_auto_energy<3, 2, 4>(triangles, maps, [&](const auto& F, Index) {
-    using T = dd_opt::ScalarOf<decltype(F)>;
+  auto membrane = dd_opt::make_auto_energy<3, 2, 4>(triangles, maps, [&](const auto& u, Index) {
+    using T = dd_opt::ScalarOf<decltype(u)>;
     using std::log;
-    const T J = F[0] * F[3] - F[2] * F[1];
+    const T J = u[0] * u[3] - u[2] * u[1];  // det F, u = (F₀₀, F₁₀, F₀₁, F₁₁)
     if (J <= 0.0) return T(std::numeric_limits<double>::infinity());
-    return area * (0.5 * mu * (F.squaredNorm() - 2.0) - mu * log(J) + 0.5 * lambda * log(J) * log(J));
+    return area * (0.5 * mu * (u.squaredNorm() - 2.0) - mu * log(J) + 0.5 * lambda * log(J) * log(J));
   });
   dd_opt::ElementObjective objective(n * n, membrane);
   objective.set_fixed_dofs(pinned);
