@@ -327,7 +327,7 @@ struct LogDetBarrier {
 };
 }  // namespace
 
-TEST_CASE("An automatic energy returns +inf outside its domain and forwards the value function's step bound") {
+TEST_CASE("An automatic energy returns +inf outside its domain or where its derivatives are not finite, and forwards the step bound") {
   const dd_opt::AutoElementEnergy<3, 2, LogDetBarrier> barrier({{0, 1, 2}}, LogDetBarrier{});
   static_assert(dd_opt::HasMaxFeasibleStep<decltype(barrier)>);
   Eigen::Matrix<double, 6, 1> x;
@@ -341,6 +341,16 @@ TEST_CASE("An automatic energy returns +inf outside its domain and forwards the 
   CHECK(barrier.eval(0, inverted, nullptr, nullptr) == std::numeric_limits<double>::infinity());
   CHECK(barrier.eval(0, inverted, &g, nullptr) == std::numeric_limits<double>::infinity());
   CHECK(barrier.eval(0, inverted, &g, &H) == std::numeric_limits<double>::infinity());
+  // A finite value with non-finite derivatives (a spring of zero length) is outside the domain
+  // when derivatives are asked for; the value alone is still returned.
+  const test_support::Springs zero_rest{{{0, 1}}, {0.0}, 1.0};
+  const auto degenerate = dd_opt::AutoElementEnergy<2, 2, AutoSpring>({{0, 1}}, AutoSpring{&zero_rest});
+  const Eigen::Vector4d coincident(0.3, 0.2, 0.3, 0.2);
+  Eigen::Vector4d g4;
+  Eigen::Matrix4d H4;
+  CHECK(degenerate.eval(0, coincident, nullptr, nullptr) == 0.0);
+  CHECK(degenerate.eval(0, coincident, &g4, nullptr) == std::numeric_limits<double>::infinity());
+  CHECK(degenerate.eval(0, coincident, &g4, &H4) == std::numeric_limits<double>::infinity());
   // Without the member, the energy does not claim a step bound.
   const auto springs = dd_opt::AutoElementEnergy<2, 2, AutoSpring>({}, AutoSpring{nullptr});
   static_assert(!dd_opt::HasMaxFeasibleStep<decltype(springs)>);

@@ -20,7 +20,10 @@
 /// generic over `T`: a generic lambda `(const auto& u, Index e)`, or an object with
 /// `template <class T> T value(const Eigen::Matrix<T, Variables, 1>& u, Index e) const`. It may
 /// return `+infinity` (or any non-finite value) outside the energy's domain; `eval` then
-/// returns `+infinity`. It is called concurrently for different elements.
+/// returns `+infinity`. A state where the value is finite but its derivatives are not (a spring
+/// of zero length: |d|'s gradient at d = 0) is treated the same way when derivatives are asked
+/// for, so that no NaN reaches the assembly; the solver then reports the non-finite gradient.
+/// It is called concurrently for different elements.
 ///
 /// **Variables.** By default the variables are the element's local DOFs (`Variables =
 /// kNodes · kDofsPerNode`, node-major). With per-element matrices `maps` (`Variables ×` local
@@ -44,6 +47,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -110,7 +114,7 @@ class AutoElementEnergy {
   double eval(Index e, const ElementVector& x, ElementVector* g, ElementMatrix* H) const {
     if (H) {
       const auto [f, grad, hess] = derivatives<true>(e, x);
-      if (!std::isfinite(f)) return std::numeric_limits<double>::infinity();
+      if (!std::isfinite(f) || !grad.allFinite() || !hess.allFinite()) return std::numeric_limits<double>::infinity();
       Eigen::Matrix<double, Variables, Variables> M = hess;
       if (options_.project_hessian) project_psd(M, options_.projection);
       chain(e, grad, M, g, H);
@@ -118,7 +122,7 @@ class AutoElementEnergy {
     }
     if (g) {
       const auto [f, grad, unused] = derivatives<false>(e, x);
-      if (!std::isfinite(f)) return std::numeric_limits<double>::infinity();
+      if (!std::isfinite(f) || !grad.allFinite()) return std::numeric_limits<double>::infinity();
       chain(e, grad, nullptr, g, nullptr);
       return f;
     }
@@ -145,7 +149,7 @@ class AutoElementEnergy {
   struct Derivatives {
     double value;
     Variable gradient;
-    Eigen::Matrix<double, Variables, Variables> hessian;
+    std::conditional_t<kHessian, Eigen::Matrix<double, Variables, Variables>, Eigen::Matrix<double, 0, 0>> hessian;
   };
 
   const VariableMap* map(Index e) const {

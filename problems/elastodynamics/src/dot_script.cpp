@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -257,6 +258,9 @@ Scene Importer::run(std::string_view text) {
       const double duration = real(l, 1), dt = real(l, 2);
       if (!(dt > 0.0)) fail(l.number, "time: dt must be > 0, got " + l.tokens[2]);
       if (!(duration > 0.0)) fail(l.number, "time: duration must be > 0, got " + l.tokens[1]);
+      if (!(duration / dt <= static_cast<double>(std::numeric_limits<int>::max())))
+        fail(l.number, "time: duration " + l.tokens[1] + " / dt " + l.tokens[2] + " is more than " +
+                           std::to_string(std::numeric_limits<int>::max()) + " frames");
       s.time.dt = dt;
       s.time.frames = frames_from_duration(duration, dt);
       if (s.time.frames < 1) fail(l.number, "time: duration shorter than one time step");

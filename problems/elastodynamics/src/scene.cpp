@@ -367,6 +367,9 @@ Scene scene_from_json(const json& doc, std::string_view source, const std::files
       const double d = r.number(k, q);
       if (!(s.time.dt > 0.0) || !std::isfinite(s.time.dt)) r.fail("\"/time/dt\" must be > 0, got " + num(s.time.dt));
       if (!(d > 0.0) || !std::isfinite(d)) r.fail("\"" + q + "\" must be > 0, got " + num(d));
+      if (!(d / s.time.dt <= static_cast<double>(std::numeric_limits<int>::max())))
+        r.fail("\"" + q + "\" = " + num(d) + " with \"/time/dt\" = " + num(s.time.dt) + " is more than " +
+               std::to_string(std::numeric_limits<int>::max()) + " frames");
       s.time.frames = frames_from_duration(d, s.time.dt);
     });
   });
