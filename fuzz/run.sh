@@ -94,7 +94,7 @@ for name in "${names[@]}"; do
     passed=$((passed + 1))
   else
     echo "fuzz: $name: $execs executions in ${elapsed}s, FAILED (exit $rc${report:+: $report}); log: $log"
-    grep -A25 -m1 -E 'ERROR:|runtime error:|deadly signal|terminate called' "$log" | sed 's/^/  /' || tail -n 25 "$log" | sed 's/^/  /'
+    grep -A12 -m1 -E 'ERROR:|runtime error:|deadly signal|terminate called' "$log" | sed 's/^/  /' || tail -n 25 "$log" | sed 's/^/  /'
     ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* "$work"/oom-* 2>/dev/null | sed 's/^/  reproducer: /' || true
     failed=$((failed + 1)) failures+=("$name")
   fi
