@@ -21,7 +21,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace dd_opt::cli {
 
@@ -183,7 +185,14 @@ int run_simulate(const SimulateArgs& a) {
       render_picture(sim, dir, last, picture);
     };
 #endif
-  const SimulateResult result = simulate(scene, options);
+  SimulateResult result;
+  try {
+    result = simulate(scene, options);
+  } catch (const std::exception& e) {
+    // Name the scene file unless the message already does.
+    if (std::string_view(e.what()).starts_with(a.scene)) throw;
+    throw std::runtime_error(a.scene + ": " + e.what());
+  }
   bool animation = false;
 #ifdef DD_OPT_HAVE_RENDER
   if (!a.no_pictures) animation = write_animation(result.out_dir, scene.mesh.dimension);

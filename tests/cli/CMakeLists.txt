@@ -32,3 +32,21 @@ add_test(NAME cli:uv_outputs_and_errors
     "-DHAVE_RENDER=$<TARGET_EXISTS:dd_opt_render>"
     -P "${CMAKE_CURRENT_SOURCE_DIR}/check_uv_cli.cmake")
 set_tests_properties(cli:uv_outputs_and_errors PROPERTIES TIMEOUT 300)
+# Non-finite numbers: a scene whose Young's modulus overflows the CN target is refused naming the
+# key (exit 1, never "converged"); a valid scene whose energy overflows stops at frame 1 naming it.
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/young_1e300.json"
+  "{\"mesh\": {\"grid\": {\"resolution\": 20}}, \"material\": {\"young\": 1e300}, \"time\": {\"frames\": 2},\n"
+  " \"script\": {\"name\": \"bend\"}, \"output\": {\"obj\": false, \"vtu\": false}}\n")
+add_test(NAME cli:simulate_young_overflow_message
+  COMMAND "${CMAKE_COMMAND}" -E env sh -c "\"$0\" simulate \"$1\" --out \"$2\" --quiet --no-pictures; echo \"exit status $?\""
+    $<TARGET_FILE:dd_opt_cli> "${CMAKE_CURRENT_BINARY_DIR}/young_1e300.json" "${CMAKE_CURRENT_BINARY_DIR}/work/young")
+set_tests_properties(cli:simulate_young_overflow_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "young_1e300.json: invalid scene:\n  /material/young = 1e\\+300 with /material/poisson = 0.4: the rest tangent's \\|\\|C\\|\\|_F\\^2 of the characteristic-norm target is inf\nexit status 1")
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/gravity_1e308.json"
+  "{\"mesh\": {\"grid\": {\"resolution\": 20}}, \"gravity\": {\"vector\": [0, -1e308, 0]}, \"time\": {\"frames\": 2},\n"
+  " \"script\": {\"name\": \"bend\"}, \"solver\": {\"method\": \"pn\"}, \"output\": {\"obj\": false, \"vtu\": false}}\n")
+add_test(NAME cli:simulate_energy_overflow_message
+  COMMAND "${CMAKE_COMMAND}" -E env sh -c "\"$0\" simulate \"$1\" --out \"$2\" --quiet --no-pictures; echo \"exit status $?\""
+    $<TARGET_FILE:dd_opt_cli> "${CMAKE_CURRENT_BINARY_DIR}/gravity_1e308.json" "${CMAKE_CURRENT_BINARY_DIR}/work/gravity")
+set_tests_properties(cli:simulate_energy_overflow_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "gravity_1e308.json: frame 1 of 2: the pn solve hit a non-finite value \\(the energy at the starting point is not finite \\(inf\\)\\)[^\n]*\nexit status 1")

@@ -87,8 +87,9 @@ class SolveBook {
 
   /// Evaluates the start point into `f`, `g`; records it (initial = final energy and gradient
   /// norm, the gradient target, records[0]); sets the termination to kMaxIterations, or to
-  /// kConverged when the start already meets the target. False (kNonFiniteValue) when the start
-  /// energy, gradient or point is not finite.
+  /// kConverged when the start already meets the target. False (kNonFiniteValue, the message
+  /// naming which) when the start point, energy, gradient or its norm, or the gradient target is
+  /// not finite.
   template <Objective P>
   bool start(const P& objective, const Vector& x, Vector& g, double& f) {
     {
@@ -103,8 +104,26 @@ class SolveBook {
     first.energy = f;
     first.gradient_norm = summary.initial_gradient_norm;
     summary.records.push_back(first);
-    if (!std::isfinite(f) || !g.allFinite() || !x.allFinite()) {
-      stop(TerminationType::kNonFiniteValue, "the energy or gradient at the starting point is not finite");
+    if (!x.allFinite()) {
+      stop(TerminationType::kNonFiniteValue, "the starting point is not finite");
+      return false;
+    }
+    if (!std::isfinite(f)) {
+      stop(TerminationType::kNonFiniteValue, "the energy at the starting point is not finite (" + figure(f) + ")");
+      return false;
+    }
+    if (!g.allFinite()) {
+      stop(TerminationType::kNonFiniteValue, "the gradient at the starting point is not finite");
+      return false;
+    }
+    if (!std::isfinite(summary.initial_gradient_norm)) {
+      stop(TerminationType::kNonFiniteValue, "the gradient norm at the starting point is not finite (" +
+                                                 figure(summary.initial_gradient_norm) + ")");
+      return false;
+    }
+    if (!std::isfinite(summary.gradient_target)) {
+      stop(TerminationType::kNonFiniteValue,
+           "the gradient target is not finite (" + figure(summary.gradient_target) + ")");
       return false;
     }
     stop(TerminationType::kMaxIterations, "reached max_iterations = " + std::to_string(stopping_.max_iterations));
@@ -125,7 +144,8 @@ class SolveBook {
 
   /// Closes iteration `rec.iteration`, whose step was taken, at energy `f` and gradient norm
   /// `gradient_norm`: fills the record, adds it to the summary and runs the gradient test.
-  /// Returns true if the solve has converged.
+  /// Returns true if the solve has ended: converged, or (kNonFiniteValue) `f` or `gradient_norm`
+  /// is not finite, which never counts as converged.
   bool record(IterationRecord& rec, double f, double gradient_norm, double seconds) {
     rec.energy = f;
     rec.gradient_norm = gradient_norm;
@@ -136,6 +156,13 @@ class SolveBook {
     summary.time += rec.time;
     summary.line_search_evaluations += rec.line_search_evaluations;
     if (keep_records_) summary.records.push_back(rec);
+    if (!std::isfinite(f) || !std::isfinite(gradient_norm)) {
+      stop(TerminationType::kNonFiniteValue, std::string(std::isfinite(f) ? "the gradient norm" : "the energy") +
+                                                 " after iteration " + std::to_string(rec.iteration) +
+                                                 " is not finite (" + figure(std::isfinite(f) ? gradient_norm : f) +
+                                                 ")");
+      return true;
+    }
     if (!meets_target(rec.iteration, gradient_norm)) return false;
     stop(TerminationType::kConverged, "gradient norm below target");
     return true;
@@ -157,10 +184,12 @@ class SolveBook {
     summary.message = std::move(message);
   }
 
-  /// Calls the user's callback, which may end the solve.
+  /// Calls the user's callback, which may end the solve (but not turn a non-finite end into a
+  /// success).
   void notify(const IterationRecord& rec, const Vector& x) {
     if (!callback_) return;
     const CallbackResult r = callback_(rec, x);
+    if (summary.termination == TerminationType::kNonFiniteValue) return;
     if (r == CallbackResult::kAbort)
       stop(TerminationType::kUserAbort, "stopped by the callback");
     else if (r == CallbackResult::kStopSuccess)
@@ -174,6 +203,8 @@ class SolveBook {
   }
 
  private:
+  static std::string figure(double v) { return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf"; }
+
   const StoppingCriteria& stopping_;
   const IterationCallback& callback_;
   bool keep_records_;

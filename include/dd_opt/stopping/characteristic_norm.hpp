@@ -55,7 +55,9 @@ struct StoppingCriteria {
   }
   bool validate(std::string* error) const {
     auto fail = [&](const char* m) { if (error) *error = m; return false; };
-    if (!(gradient_tolerance >= 0.0)) return fail("gradient_tolerance must be >= 0");
+    // A NaN or infinite tolerance is not an option error: the solve's start refuses the
+    // non-finite target (kNonFiniteValue), so a CN target that overflowed is named as such.
+    if (gradient_tolerance < 0.0) return fail("gradient_tolerance must be >= 0");
     if (!(relative_gradient_tolerance >= 0.0 && relative_gradient_tolerance < 1.0))
       return fail("relative_gradient_tolerance must be in [0, 1)");
     if (gradient_tolerance == 0.0 && relative_gradient_tolerance == 0.0)

@@ -237,6 +237,14 @@ std::vector<std::string> Scene::validation_errors() const {
     e.push_back("/material/poisson must be in (-1, 0.5), got " + num(material.poisson));
   if (!finite(material.density) || !(material.density > 0.0))
     e.push_back("/material/density must be > 0, got " + num(material.density));
+  if (finite(material.young) && material.young > 0.0 && material.poisson > -1.0 && material.poisson < 0.5) {
+    // The Lamé parameters μ = E/(2(1+ν)), λ = Eν/((1+ν)(1−2ν)) must not overflow (ν near 0.5).
+    const double E = material.young, nu = material.poisson;
+    const double mu = E / (2.0 * (1.0 + nu)), lambda = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    if (!finite(mu) || !finite(lambda))
+      e.push_back("/material/young = " + num(E) + " with /material/poisson = " + num(nu) +
+                  ": the Lame parameters overflow (mu = " + num(mu) + ", lambda = " + num(lambda) + ")");
+  }
 
   // time
   if (!finite(time.dt) || !(time.dt > 0.0)) e.push_back("/time/dt must be > 0, got " + num(time.dt));

@@ -202,6 +202,13 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
 
   while (sim->frame() < scene.time.frames) {
     const FrameRecord rec = sim->step();
+    if (sim->last_summary().termination == TerminationType::kNonFiniteValue)
+      // Not a frame that failed to converge but one that cannot be continued: nothing of it is
+      // written, the outputs and the checkpoint stay those of the previous frame.
+      throw std::runtime_error("frame " + std::to_string(rec.frame) + " of " + std::to_string(scene.time.frames) +
+                               ": the " + sim->method() + " solve hit a non-finite value (" +
+                               sim->last_summary().message + "); the outputs in " + dir.string() +
+                               " are those of frame " + std::to_string(rec.frame - 1));
     result.frames.push_back(rec);
     std::ostringstream rows;
     rows.precision(17);

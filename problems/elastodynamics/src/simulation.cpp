@@ -12,11 +12,16 @@
 #include "dd_opt/solvers/registry.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace dd_opt::elastodynamics {
 
@@ -63,6 +68,13 @@ Eigen::VectorXd lumped_masses(const Eigen::MatrixXd& rest, const Eigen::MatrixXi
 namespace {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// Shortest round-trip text of a double (error messages).
+std::string shortest(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
 
 Eigen::MatrixXd as_matrix(const Eigen::VectorXd& x, int d) {
   return Eigen::Map<const RowMatrix>(x.data(), x.size() / d, d);
@@ -112,6 +124,7 @@ class SimulationImpl final : public Simulation {
     cn.num_fixed_nodes = AnimationScript::kReferenceCnFixedNodes;
     cn.time_step = h_;
     cn_inputs_ = cn;
+    check_derived_quantities();
     build_method();
   }
 
@@ -220,6 +233,67 @@ class SimulationImpl final : public Simulation {
   }
 
  private:
+  /// The scene's numbers can each be valid while what is computed from them on this mesh
+  /// overflows or underflows (E = 1e300 gives ‖C‖_F² = inf, a density of 1e-320 zero masses,
+  /// dt = 1e-200 a zero h⁴): refuse those with an error naming the keys, since no solve could
+  /// meet, or even evaluate, a non-finite or zero target.
+  void check_derived_quantities() const {
+    auto num = [](double v) { return shortest(v); };
+    std::vector<std::string> e;
+    const std::string material = "/material/young = " + num(scene_.material.young) +
+                                 " with /material/poisson = " + num(scene_.material.poisson);
+    const std::string mesh = "/size = " + num(scene_.size) + " on this mesh";
+    for (Eigen::Index v = 0; v < masses_.size(); ++v)
+      if (!std::isfinite(masses_[v])) {
+        e.push_back("/material/density = " + num(scene_.material.density) + " with " + mesh +
+                    ": the lumped mass of node " + std::to_string(v) + " is not finite");
+        break;
+      }
+    {
+      std::vector<char> used(static_cast<size_t>(masses_.size()), 0);
+      for (Eigen::Index k = 0; k < elements_.size(); ++k) used[static_cast<size_t>(elements_.data()[k])] = 1;
+      for (Eigen::Index v = 0; v < masses_.size(); ++v)
+        if (used[static_cast<size_t>(v)] && std::isfinite(masses_[v]) && std::fpclassify(masses_[v]) != FP_NORMAL) {
+          e.push_back("/material/density = " + num(scene_.material.density) + " with " + mesh +
+                      ": the lumped mass of node " + std::to_string(v) + " underflows (" + num(masses_[v]) + ")");
+          break;
+        }
+    }
+    if (!std::isfinite(cn_inputs_.tangent_frobenius_sq) || !(cn_inputs_.tangent_frobenius_sq > 0.0))
+      e.push_back(material + ": the rest tangent's ||C||_F^2 of the characteristic-norm target is " +
+                  num(cn_inputs_.tangent_frobenius_sq));
+    if (!std::isfinite(cn_inputs_.l_norm_sq) || !(cn_inputs_.l_norm_sq > 0.0))
+      e.push_back(mesh + ": the facet measures' ||l||^2 of the characteristic-norm target is " +
+                  num(cn_inputs_.l_norm_sq));
+    const double h2 = h_ * h_;
+    if (!std::isfinite(h2 * h2) || !(h2 * h2 > 0.0))
+      e.push_back("/time/dt = " + num(h_) + ": h^4 of the characteristic-norm target is " + num(h2 * h2));
+    if (e.empty()) {
+      // Each factor is fine; their product (with each step's tolerance) must be too.
+      std::vector<std::pair<std::string, double>> tolerances;
+      if (scene_.tolerance.per_step.empty())
+        tolerances.emplace_back("/tolerance/cn", scene_.tolerance.cn);
+      for (size_t i = 0; i < scene_.tolerance.per_step.size(); ++i)
+        tolerances.emplace_back("/tolerance/per_step/" + std::to_string(i), scene_.tolerance.per_step[i]);
+      for (const auto& [key, tol] : tolerances) {
+        CharacteristicNormInputs cn = cn_inputs_;
+        cn.tolerance = tol;
+        const double target = characteristic_norm_target(cn);
+        if (!std::isfinite(target) || !(target > 0.0)) {
+          e.push_back(key + " = " + num(tol) + " with " + material + ", /time/dt = " + num(h_) + " and " + mesh +
+                      ": the characteristic-norm gradient target is " + num(target));
+          break;
+        }
+      }
+    }
+    if (e.empty()) return;
+    std::string msg = "invalid scene";
+    if (!scene_.name.empty()) msg += " \"" + scene_.name + "\"";
+    msg += ":";
+    for (const auto& s : e) msg += "\n  " + s;
+    throw SceneError(msg);
+  }
+
   AnimationScript make_script() const {
     AnimationOptions options;
     options.handle_ratio = scene_.script.handle_ratio;
@@ -377,9 +451,20 @@ std::unique_ptr<Simulation> Simulation::create(const Scene& scene, Eigen::Matrix
   if (elements.cols() != d + 1)
     throw SceneError("a " + std::to_string(d) + "D mesh needs elements of " + std::to_string(d + 1) + " nodes");
   if (!scene.mesh.is_grid()) normalize_rest_positions(rest_positions, scene);
-  if (d == 3) return create_for_dimension<3>(scene, std::move(rest_positions), std::move(elements));
-  if (d == 2) return create_for_dimension<2>(scene, std::move(rest_positions), std::move(elements));
-  throw SceneError("only 2D and 3D meshes are supported");
+  if (d != 2 && d != 3) throw SceneError("only 2D and 3D meshes are supported");
+  // The mesh readers refuse degenerate and non-finite elements, so a rest element that is so
+  // after rescaling to /size has over- or underflowed there.
+  if (!rest_positions.allFinite())
+    throw SceneError("invalid scene: /size = " + shortest(scene.size) +
+                     ": the rescaled rest positions are not finite");
+  try {
+    if (d == 3) return create_for_dimension<3>(scene, std::move(rest_positions), std::move(elements));
+    return create_for_dimension<2>(scene, std::move(rest_positions), std::move(elements));
+  } catch (const std::invalid_argument& e) {
+    if (std::string_view(e.what()).find("rest element") == std::string_view::npos) throw;
+    throw SceneError("invalid scene: /size = " + shortest(scene.size) +
+                     ": after rescaling the mesh to this size, " + e.what());
+  }
 }
 
 }  // namespace dd_opt::elastodynamics
