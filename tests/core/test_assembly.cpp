@@ -5,11 +5,13 @@
 #include "dd_opt/energy/nodal_quadratic.hpp"
 #include "spring_net.hpp"
 
+#include <tbb/global_control.h>
+
 using namespace dd_opt;
 using test_support::Springs;
 
 
-TEST_CASE("assembly matches a dense reference and is thread-count independent") {
+TEST_CASE("assembly matches a dense reference, with the same bits for 1 and 2 threads") {
   const int n = 6;
   Springs s;
   for (int i = 0; i + 1 < n; ++i) { s.edges.push_back({i, i + 1}); s.rest.push_back(1.0); }
@@ -21,7 +23,22 @@ TEST_CASE("assembly matches a dense reference and is thread-count independent") 
   obj.set_weight(1, 3.0);
   Vector g;
   SparseMatrix H;
-  const double f = obj.value_gradient_hessian(x, g, H);
+  double f = 0.0;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    f = obj.value_gradient_hessian(x, g, H);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    Vector g2;
+    SparseMatrix H2;
+    const double f2 = obj.value_gradient_hessian(x, g2, H2);
+    CHECK(f2 == f);
+    CHECK((g2.array() == g.array()).all());
+    REQUIRE(H2.nonZeros() == H.nonZeros());
+    CHECK((Eigen::Map<const Vector>(H2.valuePtr(), H2.nonZeros()).array() ==
+           Eigen::Map<const Vector>(H.valuePtr(), H.nonZeros()).array()).all());
+  }
   CHECK(f == doctest::Approx(obj.value(x)));
   CHECK(check_objective_gradient(obj, x).ok());
   // Dense reference
@@ -48,8 +65,6 @@ TEST_CASE("assembly matches a dense reference and is thread-count independent") 
   CHECK(Hfull.row(0).cwiseAbs().sum() == 1.0);
   CHECK(check_energy_derivatives(s, x).ok());
 }
-
-#include <tbb/global_control.h>
 
 #include "dd_opt/line_search/backtracking.hpp"
 
@@ -107,8 +122,16 @@ TEST_CASE("the line search clamps to the feasible step and reports why it fails"
   CHECK(x_new == x);
   options.max_evaluations = 2;
   options.armijo = 0.99;
+  // Along 1000·p the first trial is clamped to 0.9 of the feasible step (x = (0.9, 0.9)), whose
+  // decrease 4.59 is short of Armijo's 0.99·α·|gᵀp| = 5.35; the halved trial falls short too.
   r = backtracking_line_search(q, x, f0, g, Vector(1e3 * p), 1.0, options, x_new);
-  CHECK(r.evaluations <= 2);
+  CHECK(r.status == LineSearchStatus::kMaxEvaluations);
+  CHECK_FALSE(r.ok());
+  CHECK(r.evaluations == 2);
+  CHECK(r.step == 0.0);
+  CHECK(r.value == f0);
+  CHECK(r.message.find("no acceptable step in 2") != std::string::npos);
+  CHECK(x_new == x);
   LineSearchOptions bad;
   bad.shrink = 1.5;
   std::string why;

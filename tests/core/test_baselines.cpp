@@ -7,6 +7,7 @@
 #include "dd_opt/solvers/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 #include "dd_opt/solvers/registry.hpp"
+#include "dense_operator.hpp"
 #include "spring_net.hpp"
 
 #include <algorithm>
@@ -81,17 +82,15 @@ TEST_CASE("L-BFGS-HI converges to the PN minimum with one incomplete factorizati
     Vector x2 = net.rest_positions;
     CHECK(solve_lbfgs(obj, x2, ic, options, "lbfgs-hi").factorizations == 1);
     CHECK((x2 - x).norm() == 0.0);
-    // H₀⁻¹ is symmetric positive definite and keeps fixed DOFs fixed.
-    Vector q = Vector::Random(obj.num_dofs()), q2 = Vector::Random(obj.num_dofs()), r, r2;
-    for (Index i = 0; i < obj.num_dofs(); ++i)
-      if (obj.fixed_dofs()[i]) q[i] = q2[i] = 0.0;
-    PhaseTimes t;
-    ic.apply(q, r, t);
-    ic.apply(q2, r2, t);
-    for (Index i = 0; i < obj.num_dofs(); ++i)
-      if (obj.fixed_dofs()[i]) CHECK(r[i] == 0.0);
-    CHECK(q.dot(r) > 0.0);
-    CHECK(std::abs(q2.dot(r) - q.dot(r2)) <= 1e-12 * (std::abs(q2.dot(r)) + 1.0));
+    // H₀⁻¹ on the free DOFs, from unit vectors: symmetric, its smallest eigenvalue positive, and
+    // it keeps fixed DOFs fixed.
+    const test_support::DenseOperator dense = test_support::dense_operator(ic, obj.fixed_dofs());
+    const Eigen::VectorXd lambda = dense.eigenvalues();
+    MESSAGE("lbfgs-hi operator, spring net " << nx << "x" << ny << ": eigenvalues in [" << lambda[0] << ", "
+                                             << lambda[lambda.size() - 1] << "], asymmetry " << dense.asymmetry());
+    CHECK(dense.asymmetry() <= 1e-12);
+    CHECK(lambda[0] > 1e-10 * lambda[lambda.size() - 1]);
+    CHECK(dense.max_fixed_output == 0.0);
 
     // Iterations against L-BFGS-H (full Cholesky) on the same problem, for the record.
     LaggedHessianInverse<decltype(obj)> lagged;

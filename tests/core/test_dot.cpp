@@ -4,6 +4,7 @@
 
 #include "dd_opt/decomposition/dot.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
+#include "dense_operator.hpp"
 #include "spring_net.hpp"
 
 using namespace dd_opt;
@@ -234,17 +235,15 @@ TEST_CASE("DOT's coarse level: symmetric positive definite, zero on fixed DOFs, 
     PhaseTimes t;
     REQUIRE(op.refresh(obj, net.rest_positions, t) == LinearSolverStatus::kSuccess);
     CHECK(op.stats().coarse_dimension == 16);
-    Vector a = Vector::LinSpaced(obj.num_dofs(), -1.0, 1.0).array().sin();
-    Vector b = Vector::LinSpaced(obj.num_dofs(), 0.0, 7.0).array().cos();
-    for (Index i = 0; i < obj.num_dofs(); ++i)
-      if (obj.fixed_dofs()[i]) a[i] = b[i] = 0.0;
-    Vector Ma, Mb;
-    op.apply(a, Ma, t);
-    op.apply(b, Mb, t);
-    CHECK(a.dot(Mb) == doctest::Approx(b.dot(Ma)).epsilon(1e-10));
-    CHECK(a.dot(Ma) > 0.0);
-    for (Index i = 0; i < obj.num_dofs(); ++i)
-      if (obj.fixed_dofs()[i]) CHECK(Ma[i] == 0.0);
+    // The whole operator on the free DOFs, from unit vectors: symmetric, its smallest eigenvalue
+    // positive, nothing on fixed DOFs.
+    const test_support::DenseOperator dense = test_support::dense_operator(op, obj.fixed_dofs());
+    const Eigen::VectorXd lambda = dense.eigenvalues();
+    MESSAGE("two-level DOT operator, 8 subdomains: eigenvalues in [" << lambda[0] << ", " << lambda[lambda.size() - 1]
+                                                                     << "], asymmetry " << dense.asymmetry());
+    CHECK(dense.asymmetry() <= 1e-10);
+    CHECK(lambda[0] > 1e-10 * lambda[lambda.size() - 1]);
+    CHECK(dense.max_fixed_output == 0.0);
   }
 
   LbfgsOptions options = dot_default_options();

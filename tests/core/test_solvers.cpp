@@ -15,10 +15,20 @@ auto make_problem(const SpringNet& net) {
 }
 }  // namespace
 
-TEST_CASE("projected Newton converges quadratically on a spring net") {
+TEST_CASE("projected Newton converges quadratically on a spring net in tension") {
+  // The net stretched by 1.3, hanging from its fixed top row, each node pulled (weight 5) half a
+  // unit below its stretched position: every spring is stretched at the minimum (checked below),
+  // so the PSD projection, which drops the transverse term of compressed springs, is inactive
+  // near it and the Newton step is exact. (On make_problem's net some springs end compressed and
+  // PN converges only linearly, ‖g‖ falling by about 50× per iteration.)
   SpringNet net(12, 10);
-  auto obj = make_problem(net);
-  Vector x = net.rest_positions;
+  Vector stretched = 1.3 * net.rest_positions, target(net.rest_positions.size());
+  for (Index v = 0; v < net.num_nodes(); ++v)
+    target.segment<2>(2 * v) = stretched.segment<2>(2 * v) + Eigen::Vector2d(0.0, -0.5);
+  ElementObjective obj(net.num_nodes(), NodalQuadratic<2>(std::vector<double>(net.num_nodes(), 5.0), target),
+                       net.springs);
+  obj.set_fixed_dofs(net.top_row_fixed());
+  Vector x = stretched;
   ProjectedNewtonOptions options;
   options.stopping.gradient_tolerance = 1e-10;
   SolverSummary s = solve_projected_newton(obj, x, options);
@@ -26,10 +36,30 @@ TEST_CASE("projected Newton converges quadratically on a spring net") {
   CHECK(s.termination == TerminationType::kConverged);
   CHECK(s.final_gradient_norm <= 1e-10);
   CHECK(s.iterations < 30);
+  // The rate, from the records: after the first step and above the rounding floor (1e-11),
+  // ‖g_{k+1}‖ ≤ C ‖g_k‖² with C = 0.1 (observed: 2e-3). A linearly converging method, ‖g_{k+1}‖ =
+  // r ‖g_k‖, gives a ratio ‖g_{k+1}‖ / ‖g_k‖² = r / ‖g_k‖ that grows without bound as ‖g_k‖ → 0
+  // (with make_problem's compressed springs, r ≈ 0.02: ratios up to 1e8).
+  REQUIRE(s.records.size() >= 3);
+  int quadratic_steps = 0;
+  for (std::size_t k = 1; k + 1 < s.records.size(); ++k) {
+    const double gk = s.records[k].gradient_norm, gk1 = s.records[k + 1].gradient_norm;
+    if (gk1 < 1e-11) continue;
+    INFO("PN iteration " << k << ": |g| " << gk << " -> " << gk1);
+    CHECK(gk1 / (gk * gk) <= 0.1);
+    ++quadratic_steps;
+  }
+  CHECK(quadratic_steps >= 2);
+  // Every spring with a free end is stretched at the solution.
+  for (Index e = 0; e < net.springs.num_elements(); ++e) {
+    const auto [a, b] = net.springs.edges[e];
+    if (obj.fixed_dofs()[2 * a] && obj.fixed_dofs()[2 * b]) continue;
+    CHECK((x.segment<2>(2 * a) - x.segment<2>(2 * b)).norm() > net.springs.rest[e]);
+  }
   // Energy decreases monotonically.
   for (std::size_t k = 1; k < s.records.size(); ++k) CHECK(s.records[k].energy <= s.records[k - 1].energy);
   // Fixed DOFs did not move.
-  for (int i = 0; i < net.nx; ++i) CHECK(x[2 * net.node(i, net.ny - 1) + 1] == net.rest_positions[2 * net.node(i, net.ny - 1) + 1]);
+  for (int i = 0; i < net.nx; ++i) CHECK(x[2 * net.node(i, net.ny - 1) + 1] == stretched[2 * net.node(i, net.ny - 1) + 1]);
 }
 
 TEST_CASE("L-BFGS variants reach the projected Newton minimum") {
@@ -199,3 +229,4 @@ TEST_CASE("a lagged operator is refreshed inside a solve by iteration count and 
     CHECK(s.message.find("energy drop") != std::string::npos);
   }
 }
+
