@@ -253,7 +253,7 @@ int main(int argc, char** argv) {
     }
     return s;
   });
-  measure("9x9 PSD projection (project_psd) of the Hessian", num, reps, [&] {
+  measure("FCR density Hessian, Dual<9, true>, + project_psd", num, reps, [&] {
     double s = 0.0;
     for (int e = 0; e < num; ++e) {
       const auto u = dd_opt::make_variables<dd_opt::Dual<9, true>, 9>(Gradient9(Eigen::Map<const Gradient9>(F[e].data())));

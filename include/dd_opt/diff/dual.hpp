@@ -23,10 +23,11 @@
 /// algorithms may run on values (`dd_opt::value_of`) and finish with a few steps in `T`: one
 /// Newton step from a converged root gives exact first derivatives, two give exact second ones.
 ///
-/// Why a type of its own: Eigen's `AutoDiffScalar` gives gradients, but its nested form (the
-/// only way to get a Hessian from it) stores n² scalars of n-vectors and measured 3× slower than
-/// this type on a 12-DOF tet energy (`bench_isotropic`, "automatic" rows); Ceres' `Jet` has no
-/// Hessian at all.
+/// Why a type of its own: Eigen's `AutoDiffScalar` gives gradients, and its nested form (the
+/// only way to get a Hessian from it) stores n vectors of n-vector scalars. On the 9-variable
+/// fixed-corotational density (`bench_isotropic`) this type took 477 ns for the gradient and
+/// 9.8 µs for the Hessian against 891 ns and 22.4 µs for Eigen's; it also stores only the lower
+/// triangle of the Hessian. Ceres' `Jet` has no Hessian.
 
 #include <Eigen/Core>
 #include <Eigen/LU>  // determinant() of matrices of duals
