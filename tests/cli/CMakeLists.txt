@@ -17,21 +17,28 @@ add_test(NAME cli:deform_gecko
 add_test(NAME cli:deform_bar_twist
   COMMAND dd_opt_cli deform box:12,3,3 --script twist --amount 180 -o "${CMAKE_CURRENT_BINARY_DIR}/work/deform_bar"
     --method pn --quiet)
-file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad_handles.txt" "# a vertex twice\n1 0 0\n1 2 2\n")
 add_test(NAME cli:deform_bad_handles
-  COMMAND dd_opt_cli deform "${PROJECT_SOURCE_DIR}/data/gecko.obj"
-    --handles "${CMAKE_CURRENT_BINARY_DIR}/bad_handles.txt" -o "${CMAKE_CURRENT_BINARY_DIR}/work/deform_bad" --quiet)
-set_tests_properties(cli:deform_bad_handles PROPERTIES
-  PASS_REGULAR_EXPRESSION "bad_handles.txt:3: vertex 1 is listed twice \\(first on line 2\\)")
+  COMMAND "${CMAKE_COMMAND}"
+    "-DDD_OPT=$<TARGET_FILE:dd_opt_cli>"
+    "-DMESH=${PROJECT_SOURCE_DIR}/data/gecko.obj"
+    "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/work_deform_bad"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/check_deform_bad_handles.cmake")
 set_tests_properties(cli:deform_gecko cli:deform_bar_twist PROPERTIES TIMEOUT 300 LABELS no-asan)
 add_test(NAME cli:uv_outputs_and_errors
   COMMAND "${CMAKE_COMMAND}"
     "-DDD_OPT=$<TARGET_FILE:dd_opt_cli>"
     "-DMESH=${PROJECT_SOURCE_DIR}/data/cat_f1500.obj"
     "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/work_uv"
-    "-DHAVE_RENDER=$<TARGET_EXISTS:dd_opt_render>"
     -P "${CMAKE_CURRENT_SOURCE_DIR}/check_uv_cli.cmake")
 set_tests_properties(cli:uv_outputs_and_errors PROPERTIES TIMEOUT 300)
+
+# The OBJ / VTU files of simulate, deform and uv read back and compared with library runs.
+dd_opt_add_test(test_cli_outputs NO_ASAN SOURCES test_cli_outputs.cpp
+  LIBS dd_opt_elastodynamics dd_opt_deform dd_opt::uv dd_opt_mesh)
+target_compile_definitions(test_cli_outputs PRIVATE
+  DD_OPT_CLI="$<TARGET_FILE:dd_opt_cli>"
+  DD_OPT_CLI_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_outputs")
+add_dependencies(test_cli_outputs dd_opt_cli)
 # Non-finite numbers: a scene whose Young's modulus overflows the CN target is refused naming the
 # key (exit 1, never "converged"); a valid scene whose energy overflows stops at frame 1 naming it.
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/young_1e300.json"

@@ -15,16 +15,17 @@ if(NOT frames EQUAL 2 OR NOT method STREQUAL "dot" OR NOT converged)
   message(FATAL_ERROR "unexpected summary: ${summary}")
 endif()
 
-# With the renderer, the pictures and the animation (frames 0-2) are there.
-set(have_pictures FALSE)
-if(EXISTS "${WORK}/run/first.png")
-  set(have_pictures TRUE)
-  file(READ "${WORK}/run/animation.gif" gif_head LIMIT 6 HEX)
-  if(NOT gif_head STREQUAL "474946383961")  # "GIF89a"
-    message(FATAL_ERROR "animation.gif is not a GIF89a file")
-  endif()
-  file(SIZE "${WORK}/run/animation.gif" gif_size_2)
+# The renderer is always built: the pictures and the animation (frames 0-2) are there.
+expect_files("${WORK}/run" first.png last.png animation.gif)
+file(READ "${WORK}/run/first.png" png_head LIMIT 8 HEX)
+if(NOT png_head STREQUAL "89504e470d0a1a0a")
+  message(FATAL_ERROR "first.png is not a PNG file")
 endif()
+file(READ "${WORK}/run/animation.gif" gif_head LIMIT 6 HEX)
+if(NOT gif_head STREQUAL "474946383961")  # "GIF89a"
+  message(FATAL_ERROR "animation.gif is not a GIF89a file")
+endif()
+file(SIZE "${WORK}/run/animation.gif" gif_size_2)
 
 # --resume continues to 3 frames without redoing the first two.
 run(TRUE "${DD_OPT}" simulate "${SCENE}" --frames 3 --out "${WORK}/run" --method dot --resume)
@@ -33,12 +34,10 @@ string(JSON frames LENGTH "${summary}" frames)
 if(NOT frames EQUAL 3 OR NOT out MATCHES "resuming after frame 2")
   message(FATAL_ERROR "resume did not continue from frame 2: ${out}")
 endif()
-if(have_pictures)
-  # The animation is rebuilt from every frame file, the resumed run's and the earlier ones.
-  file(SIZE "${WORK}/run/animation.gif" gif_size_3)
-  if(NOT gif_size_3 GREATER gif_size_2)
-    message(FATAL_ERROR "animation.gif after --resume (${gif_size_3} bytes) holds no more frames than before (${gif_size_2})")
-  endif()
+# The animation is rebuilt from every frame file, the resumed run's and the earlier ones.
+file(SIZE "${WORK}/run/animation.gif" gif_size_3)
+if(NOT gif_size_3 GREATER gif_size_2)
+  message(FATAL_ERROR "animation.gif after --resume (${gif_size_3} bytes) holds no more frames than before (${gif_size_2})")
 endif()
 
 # Bad input: an unknown key is named, an unknown method is named, a missing file is named.
@@ -54,7 +53,7 @@ file(WRITE "${WORK}/bad_mesh.json" "{\"mesh\": {\"path\": \"bad.msh\"}}")
 run(FALSE "${DD_OPT}" simulate "${WORK}/bad_mesh.json" --out "${WORK}/bm")
 expect_output("bad.msh:" "the malformed mesh is not named with a position")
 # bench: one frame of two methods and a two-point subdomain sweep give the table, the JSON, the
-# Markdown and (with the renderer) the convergence and sweep plots.
+# Markdown and the convergence and sweep plots.
 run(TRUE "${DD_OPT}" bench "${SCENE}" --methods dot,pn --frames 1 --repeats 1 --sweep-subdomains 1,2
     --out "${WORK}/bench")
 expect_files("${WORK}/bench" bench.json bench.md)
@@ -65,7 +64,5 @@ string(JSON it_pn GET "${bench}" results 1 it_per_frame)
 if(NOT results EQUAL 2 OR NOT sweep EQUAL 2 OR NOT it_pn GREATER 0)
   message(FATAL_ERROR "unexpected bench.json: ${bench}")
 endif()
-if(have_pictures)
-  expect_files("${WORK}/bench/plots" demo_bunny5K_tss_convergence.png demo_bunny5K_tss_subdomain_sweep.png)
-endif()
+expect_files("${WORK}/bench/plots" demo_bunny5K_tss_convergence.png demo_bunny5K_tss_subdomain_sweep.png)
 message(STATUS "dd_opt CLI checks passed")

@@ -26,12 +26,14 @@ endforeach()
 string(JSON flipped GET "${summary}" max_flipped_any_iterate)
 string(JSON converged GET "${summary}" converged)
 string(JSON e GET "${summary}" energy_normalized)
+# The window around the cat's minimum E*/area = 6.52866, which tests/uv/test_parameterize.cpp
+# computes (L-BFGS-H to CN 1e-9; `dd_opt uv data/cat_f1500.obj -o cat.obj --method lbfgs-h
+# --tolerance 1e-9` prints it). PN at the default CN 1e-3 stops 9e-5 above it (6.52927).
 if(NOT flipped EQUAL 0 OR NOT converged OR e LESS 6.52 OR e GREATER 6.54)
   message(FATAL_ERROR "unexpected summary: flipped ${flipped}, converged ${converged}, energy/area ${e}")
 endif()
-if(HAVE_RENDER)
-  expect_files("${WORK}" cat_layout.png cat_checker.png)
-endif()
+# The renderer is always built: the pictures are there.
+expect_files("${WORK}" cat_layout.png cat_checker.png)
 
 # Errors name what is wrong.
 run(FALSE "${DD_OPT}" uv "${MESH}" -o "${WORK}/x.obj" --energy dirichlet)

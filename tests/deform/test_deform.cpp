@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <string>
 
@@ -191,16 +192,24 @@ TEST_CASE("increments: a handle rotation that inverts its neighbours when applie
   }
 }
 
-TEST_CASE("gecko with its 60 constraints: DOT and PN converge with no flipped triangle at any iterate") {
+// The gecko's methods compared at CN 1e-5, not the default 1e-3, so that agreement to 1e-6 (they
+// agree to 5e-8 there: DOT 2536 iterations, PN 228) tells a wrong minimum from a loose stop.
+constexpr double kGeckoTolerance = 1e-5, kGeckoAgreement = 1e-6;
+
+TEST_CASE("gecko with its 60 constraints: DOT and PN converge with no flipped triangle at any iterate, and agree") {
   const auto mesh = dd_opt::mesh::read_planar_obj(kData + "/gecko.obj");
   const Handles h = read_handles(kData + "/gecko_constraints.txt", mesh.vertices.rows(), 2);
   double energies[2];
   int k = 0;
-  for (const char* method : {"dot", "pn"}) {
+  for (const std::string method : {"dot", "pn"}) {
     CAPTURE(method);
     Index iterates = 0;
-    const DeformResult r = deform(mesh.vertices, mesh.elements, h, checked_options(method, &iterates));
+    DeformOptions o = checked_options(method, &iterates);
+    o.tolerance = kGeckoTolerance;
+    const DeformResult r = deform(mesh.vertices, mesh.elements, h, o);
     INFO(r.to_json().dump(1));
+    MESSAGE("gecko, CN " << o.tolerance << ": " << method << " " << r.iterations << " iterations, energy "
+                         << std::setprecision(12) << r.energy << ", |g| " << r.gradient_norm);
     CHECK(r.converged);
     CHECK(r.gradient_norm <= r.cn_target);
     CHECK(r.flipped == 0);
@@ -209,7 +218,7 @@ TEST_CASE("gecko with its 60 constraints: DOT and PN converge with no flipped tr
     CHECK(r.energy_per_measure > 4.0);  // SD's minimum is 4 per unit area, reached only by rigid maps
     energies[k++] = r.energy;
   }
-  CHECK(std::abs(energies[0] - energies[1]) <= 1e-3 * energies[1]);
+  CHECK(std::abs(energies[0] - energies[1]) <= kGeckoAgreement * energies[1]);
 }
 
 TEST_CASE("3D: box tet mesh is conforming and positively oriented") {
@@ -246,7 +255,76 @@ TEST_CASE("3D bar twist: DOT reaches the CN target without an inverted tet") {
     CHECK(r.flipped == 0);
     CHECK(r.max_flipped == 0);
     CHECK(iterates > 0);
-    // The ends really are turned half a turn relative to each other: a corner of the right end.
-    for (Index k = 0; k < h.size(); ++k) CHECK((r.positions.row(h.vertices[k]) - h.targets.row(k)).norm() == 0.0);
+    // The ends really are turned half a turn relative to each other, measured here from the
+    // positions alone: every node of the end planes x = 0 and x = 4 keeps its x and its distance
+    // from the bar's axis (y = z = 1/2) and is turned about +x (right-hand rule) by −90° at x = 0
+    // and +90° at x = 4.
+    const double x_min = V.col(0).minCoeff(), x_max = V.col(0).maxCoeff();
+    const double cy = 0.5 * (V.col(1).minCoeff() + V.col(1).maxCoeff());
+    const double cz = 0.5 * (V.col(2).minCoeff() + V.col(2).maxCoeff());
+    REQUIRE(x_max - x_min == doctest::Approx(4.0));
+    REQUIRE(cy == doctest::Approx(0.5));
+    int end_nodes[2] = {0, 0};
+    for (Index v = 0; v < V.rows(); ++v) {
+      const bool left = V(v, 0) == x_min, right = V(v, 0) == x_max;
+      if (!left && !right) continue;
+      CAPTURE(v);
+      ++end_nodes[right];
+      const double y0 = V(v, 1) - cy, z0 = V(v, 2) - cz;
+      const double y = r.positions(v, 1) - cy, z = r.positions(v, 2) - cz;
+      CHECK(std::abs(r.positions(v, 0) - V(v, 0)) <= 1e-12);
+      CHECK(std::hypot(y, z) == doctest::Approx(std::hypot(y0, z0)).epsilon(1e-12));
+      const double turned = std::remainder(std::atan2(z, y) - std::atan2(z0, y0), 2.0 * M_PI);
+      CHECK(turned == doctest::Approx(right ? M_PI / 2 : -M_PI / 2).epsilon(1e-12));
+    }
+    CHECK(end_nodes[0] == 16);
+    CHECK(end_nodes[1] == 16);
   }
+}
+
+TEST_CASE("count_flipped counts exactly the triangles and tets of non-positive orientation") {
+  // 2D: a 4 × 2 grid of unit squares (16 triangles; vertex j·5 + i at (i, j); the first square's
+  // triangles are (0, 1, 6) and (0, 6, 5)).
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(4, 2, 1.0, V, F);
+  REQUIRE(F.rows() == 16);
+  CHECK(count_flipped(V, F) == 0);
+  // Reversing the orientation of 5 chosen triangles flips exactly those.
+  Eigen::MatrixXi G = F;
+  for (int t : {0, 5, 6, 11, 15}) std::swap(G(t, 1), G(t, 2));
+  CHECK(count_flipped(V, G) == 5);
+  // Corner 0 moved to (0, 2): (0, 1, 6) stays positive (det 1), (0, 6, 5) turns over (det −1).
+  Eigen::MatrixXd W = V;
+  W.row(0) << 0.0, 2.0;
+  CHECK(count_flipped(W, F) == 1);
+  // Corner 0 moved onto vertex 6: both its triangles have zero area and count.
+  W.row(0) = V.row(6);
+  CHECK(count_flipped(W, F) == 2);
+  // Mirrored (x → −x), every triangle is inverted.
+  W = V;
+  W.col(0) *= -1.0;
+  CHECK(count_flipped(W, F) == 16);
+
+  // 3D: a 2 × 1 × 1 box (12 tets); swapping two corners of 3 tets inverts exactly those.
+  Eigen::MatrixXd B;
+  Eigen::MatrixXi T;
+  box_tet_mesh(2, 1, 1, 1.0, B, T);
+  REQUIRE(T.rows() == 12);
+  CHECK(count_flipped(B, T) == 0);
+  Eigen::MatrixXi U = T;
+  for (int e : {1, 4, 10}) std::swap(U(e, 2), U(e, 3));
+  CHECK(count_flipped(B, U) == 3);
+  // Mirroring the whole box (x → −x) inverts every tet.
+  Eigen::MatrixXd M = B;
+  M.col(0) *= -1.0;
+  CHECK(count_flipped(M, T) == 12);
+  // A tet whose four corners lie in a plane counts too.
+  Eigen::MatrixXd P(4, 3);
+  P << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0;
+  Eigen::MatrixXi one(1, 4);
+  one << 0, 1, 2, 3;
+  CHECK(count_flipped(P, one) == 1);
+  P(3, 2) = 1.0;  // lifted to z = 1: positively oriented
+  CHECK(count_flipped(P, one) == 0);
 }

@@ -1,4 +1,4 @@
 dd_opt_add_test(test_elastodynamics_scene SOURCES test_scene.cpp test_animation.cpp test_reader_robustness.cpp LIBS dd_opt_elastodynamics)
-dd_opt_add_test(test_elastodynamics SOURCES test_simulation.cpp test_admm_pd.cpp test_admm_dd.cpp LIBS dd_opt_elastodynamics)
+dd_opt_add_test(test_elastodynamics SOURCES test_simulation.cpp test_admm_pd.cpp test_admm_dd.cpp test_dot_tets.cpp LIBS dd_opt_elastodynamics)
 dd_opt_add_test(test_elastodynamics_bunny NO_ASAN SOURCES test_scenes_bunny.cpp LIBS dd_opt_elastodynamics)
 dd_opt_add_test(test_elastodynamics_bad_numbers SOURCES test_bad_numbers.cpp LIBS dd_opt_elastodynamics)

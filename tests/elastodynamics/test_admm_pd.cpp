@@ -75,7 +75,12 @@ TEST_CASE("ADMM-PD is offered by the simulation, decreases the gradient and stay
       CHECK((sum.termination == TerminationType::kConverged || sum.termination == TerminationType::kMaxIterations));
       CHECK(r.iterations == sum.iterations);
       CHECK(r.iterations >= 1);
-      CHECK(r.iterations <= 100);
+      // Either it reached the CN target or it used exactly the 100 iterations it was given.
+      if (sum.termination == TerminationType::kConverged)
+        CHECK(r.grad_norm <= r.target);
+      else
+        CHECK(r.iterations == 100);
+      CHECK(sum.final_gradient_norm == r.grad_norm);
       REQUIRE(static_cast<int>(sum.records.size()) == sum.iterations + 1);
       for (const IterationRecord& rec : sum.records) {
         CHECK(std::isfinite(rec.energy));
@@ -89,6 +94,22 @@ TEST_CASE("ADMM-PD is offered by the simulation, decreases the gradient and stay
 }
 
 TEST_CASE("ADMM-PD forces warm start 2") {
+  // Free fall without handles: the predictor x̃ is the exact solution, so a solve that starts
+  // from it (warm start 2) starts at a zero gradient, one from xⁿ (warm start 0) does not.
+  Scene fall = test_support::grid_scene("fall", "admm-pd");
+  fall.warm_start = 0;
+  fall.solver.max_iterations = 20;
+  Scene fall_pn = fall;
+  fall_pn.solver.method = "pn";
+  auto admm = test_support::make_simulation(fall), pn = test_support::make_simulation(fall_pn);
+  REQUIRE(admm->num_fixed_nodes() == 0);
+  admm->step();
+  pn->step();
+  INFO(admm->last_summary().brief_report());
+  CHECK(pn->last_summary().initial_gradient_norm > 1e-6);  // warm start 0 honoured for PN
+  CHECK(admm->last_summary().initial_gradient_norm <= 1e-12 * pn->last_summary().initial_gradient_norm);
+
+  // With handles, the scene's warm start 0 and 2 give ADMM-PD the same bits.
   Scene a = test_support::grid_scene("stretch", "admm-pd");
   a.solver.max_iterations = 20;
   Scene b = a;
@@ -231,7 +252,7 @@ TEST_CASE("ADMM-PD with exact local solves converges to the PN minimum; with the
   CHECK_THROWS_AS(Admm(objective, lower, 2.0 * K, reference), std::invalid_argument);
 }
 
-TEST_CASE("ADMM-PD on the 3D bunny: finite, decreasing gradient, slower than PN") {
+TEST_CASE("ADMM-PD on the 3D bunny: finite, decreasing gradient, more iterations per frame than PN") {
   Scene s;
   s.name = "test";
   s.mesh.path = (std::filesystem::path(DD_OPT_PROJECT_DATA_DIR) / "bunny5K.msh").string();
@@ -241,6 +262,7 @@ TEST_CASE("ADMM-PD on the 3D bunny: finite, decreasing gradient, slower than PN"
   s.solver.method = "admm-pd";
   s.solver.max_iterations = 200;
   auto sim = test_support::make_simulation(s);
+  std::vector<int> admm_iterations;
   for (int k = 0; k < 2; ++k) {
     const FrameRecord r = sim->step();
     const SolverSummary& sum = sim->last_summary();
@@ -249,6 +271,20 @@ TEST_CASE("ADMM-PD on the 3D bunny: finite, decreasing gradient, slower than PN"
     CHECK(sim->positions().allFinite());
     CHECK(std::isfinite(sum.final_energy));
     CHECK(sum.final_gradient_norm < 0.1 * sum.initial_gradient_norm);
+    admm_iterations.push_back(sum.iterations);
+  }
+  // PN on the same scene reaches the CN target every frame in fewer iterations than ADMM-PD uses.
+  // (Not in less time: ADMM-PD's iterations are cheap, one back-solve with a constant matrix.)
+  Scene p = s;
+  p.solver.method = "pn";
+  auto pn = test_support::make_simulation(p);
+  for (int k = 0; k < 2; ++k) {
+    CAPTURE(k);
+    const FrameRecord r = pn->step();
+    INFO(pn->last_summary().brief_report());
+    MESSAGE("bunny5K stretch frame " << r.frame << " PN: " << pn->last_summary().brief_report());
+    CHECK(r.converged);
+    CHECK(r.iterations < admm_iterations[k]);
   }
 }
 

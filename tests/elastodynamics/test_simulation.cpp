@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <tbb/global_control.h>
+
 using namespace dd_opt::elastodynamics;
 namespace fs = std::filesystem;
 
@@ -58,12 +60,87 @@ TEST_CASE("2D: with no gravity and no handles, linear momentum is conserved") {
   }
 }
 
-TEST_CASE("2D grid scenes run with DOT and PN") {
-  for (const char* script : {"bend", "stretch", "hang"}) {
-    CAPTURE(script);
-    Scene s = test_support::grid_scene(script, "dot");
-    auto sim = test_support::make_simulation(s);
-    for (int k = 0; k < 5; ++k) CHECK(sim->step().converged);
+TEST_CASE("2D grid scenes converge to the CN target every frame with DOT and with PN") {
+  for (const std::string script : {"bend", "stretch", "hang"}) {
+    for (const std::string method : {"dot", "pn"}) {
+      CAPTURE(script);
+      CAPTURE(method);
+      Scene s = test_support::grid_scene(script, method);
+      auto sim = test_support::make_simulation(s);
+      REQUIRE(sim->method() == method);
+      for (int k = 0; k < 5; ++k) {
+        const FrameRecord r = sim->step();
+        INFO(sim->last_summary().brief_report());
+        CHECK(sim->last_summary().solver == (method == "dot" ? "dot" : "PN"));
+        CHECK(r.converged);
+        CHECK(r.grad_norm <= r.target);
+        CHECK(r.iterations >= 1);
+      }
+    }
   }
 }
 
+TEST_CASE("2D grid: DOT, PN and L-BFGS-H give the same bits with 1 and with 2 threads") {
+  // A grid large enough that every colour of the assembly and DOT's subdomains split over threads.
+  for (const std::string method : {"dot", "pn", "lbfgs-h"}) {
+    CAPTURE(method);
+    auto run = [&](int threads) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      Scene s = test_support::grid_scene("bend", method);
+      s.mesh.grid_resolution = 4000;
+      s.solver.subdomains = 4;
+      auto sim = test_support::make_simulation(s);
+      std::vector<int> iterations;
+      for (int k = 0; k < 2; ++k) {
+        const FrameRecord r = sim->step();
+        REQUIRE(r.converged);
+        iterations.push_back(r.iterations);
+      }
+      return std::make_pair(Eigen::MatrixXd(sim->positions()), iterations);
+    };
+    const auto one = run(1), two = run(2);
+    CHECK(one.second == two.second);
+    REQUIRE(one.first.rows() == two.first.rows());
+    CHECK((one.first.array() == two.first.array()).all());
+  }
+}
+
+TEST_CASE("2D grid: DOT and PN run to a tight tolerance reach the same positions") {
+  // E(x) = ½‖x − x̃‖²_M + h² Ψ(x). Where the elastic Hessian is positive semi-definite (a mildly
+  // deformed grid) E is m_min-strongly convex with m_min the smallest lumped mass, so each
+  // solution lies within ‖g‖/m_min of the minimizer and the two within (‖g_dot‖ + ‖g_pn‖)/m_min
+  // of each other. At CN 1e-10 that is below 1e-5 of the step's motion.
+  for (const std::string script : {"bend", "stretch"}) {
+    CAPTURE(script);
+    Scene dot = test_support::grid_scene(script, "dot");
+    dot.tolerance.cn = 1e-10;
+    Scene pn = dot;
+    pn.solver.method = "pn";
+    auto sd = test_support::make_simulation(dot), sp = test_support::make_simulation(pn);
+    REQUIRE((sd->positions() - sp->positions()).norm() == 0.0);
+    const Eigen::MatrixXd x0 = sp->positions();
+    Eigen::MatrixXd rest;
+    Eigen::MatrixXi triangles;
+    load_scene_mesh(pn, rest, triangles);
+    const double m_min = lumped_masses(rest, triangles, pn.material.density).minCoeff();
+    for (int k = 0; k < 2; ++k) {
+      const FrameRecord rd = sd->step(), rp = sp->step();
+      REQUIRE(rd.converged);
+      REQUIRE(rp.converged);
+      const double bound = (rd.grad_norm + rp.grad_norm) / m_min;
+      const double error = (sd->positions() - sp->positions()).norm();
+      const double motion = (sp->positions() - x0).norm();
+      MESSAGE(script << " frame " << k + 1 << ": |x_dot - x_pn| = " << error << ", bound " << bound
+                     << ", motion " << motion << ", DOT " << rd.iterations << " / PN " << rp.iterations << " iterations");
+      CHECK(error <= bound);
+      CHECK(bound <= 1e-5 * motion);
+      // Later frames start from the PN state for both, so the bound stays per frame.
+      if (k == 0) {
+        const std::filesystem::path ckpt = fs::temp_directory_path() / ("dd_opt_dot_pn_" + script + ".ckpt");
+        sp->save_checkpoint(ckpt);
+        sd->load_checkpoint(ckpt);
+        fs::remove(ckpt);
+      }
+    }
+  }
+}

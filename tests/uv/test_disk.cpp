@@ -153,3 +153,36 @@ TEST_CASE("harmonic initial map: injective, boundary on the circle of the surfac
     if (weights == uv::InitialWeights::kUniform) CHECK(start.weights == uv::InitialWeights::kUniform);
   }
 }
+
+TEST_CASE("count_flipped counts exactly the faces of non-positive signed area in the UV plane") {
+  // Six separate triangles; faces 1, 3 and 4 are listed clockwise, face 5 is degenerate (its three
+  // corners on a line): four flipped.
+  Eigen::MatrixXd uv(18, 2);
+  Eigen::MatrixXi faces(6, 3);
+  for (int t = 0; t < 6; ++t) {
+    const double x = 2.0 * t;
+    uv.row(3 * t) << x, 0.0;
+    uv.row(3 * t + 1) << x + 1.0, 0.0;
+    uv.row(3 * t + 2) << x + (t == 5 ? 2.0 : 0.3), t == 5 ? 0.0 : 1.0;
+    const bool clockwise = t == 1 || t == 3 || t == 4;
+    faces.row(t) << 3 * t, clockwise ? 3 * t + 2 : 3 * t + 1, clockwise ? 3 * t + 1 : 3 * t + 2;
+  }
+  CHECK(uv::count_flipped(faces, uv) == 4);
+  CHECK(uv::count_flipped(faces.topRows(1), uv) == 0);
+  CHECK(uv::count_flipped(faces.topRows(2), uv) == 1);
+
+  // A fan of four counter-clockwise triangles about a centre vertex in the square [-1, 1]².
+  Eigen::MatrixXd fan(5, 2);
+  fan << 0.0, 0.0, 1.0, -1.0, 1.0, 1.0, -1.0, 1.0, -1.0, -1.0;
+  Eigen::MatrixXi fan_faces(4, 3);
+  fan_faces << 0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1;
+  CHECK(uv::count_flipped(fan_faces, fan) == 0);
+  fan.row(0) << 0.5, 0.2;  // still inside: none flipped
+  CHECK(uv::count_flipped(fan_faces, fan) == 0);
+  fan.row(0) << 2.0, 0.0;  // beyond the right edge: only the face on that edge turns over
+  CHECK(uv::count_flipped(fan_faces, fan) == 1);
+  fan.row(0) << 2.0, 2.0;  // beyond the corner (1, 1): both faces that share it turn over
+  CHECK(uv::count_flipped(fan_faces, fan) == 2);
+  fan.row(0) << 1.0, 0.0;  // on the right edge: that face is degenerate, counted
+  CHECK(uv::count_flipped(fan_faces, fan) == 1);
+}

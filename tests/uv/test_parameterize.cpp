@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <map>
 #include <string>
 
@@ -19,6 +20,8 @@ namespace fs = std::filesystem;
 namespace {
 
 const fs::path kCat = fs::path(DD_OPT_PROJECT_DATA_DIR) / "cat_f1500.obj";
+// The CN tolerance at which the cat's methods are compared, and how closely they agree there.
+constexpr double kCatTolerance = 1e-5, kCatAgreement = 1e-5;
 
 struct Watched {
   uv::UvResult result;
@@ -58,30 +61,55 @@ void check_run(const Watched& w, const std::string& what) {
 
 }  // namespace
 
+namespace {
+/// Symmetric Dirichlet on the cat from its cotan start, minimized by L-BFGS-H to CN 1e-9: E*/area,
+/// the reference of every comparison of the cat tests, computed here. (L-BFGS-H, not PN, for
+/// speed: PN needs 2237 iterations to CN 1e-8 and lands within 1e-10 of the same value.)
+/// `dd_opt uv data/cat_f1500.obj -o cat.obj --method lbfgs-h --tolerance 1e-9` prints it too
+/// (energy/area 6.52866...).
+double cat_minimum(const mesh::SurfaceMesh& cat) {
+  static const double e = [&] {
+    uv::UvOptions o;
+    o.method = "lbfgs-h";
+    o.tolerance = 1e-9;
+    const Watched w = run(cat, o);
+    check_run(w, "lbfgs-h at CN 1e-9");
+    MESSAGE("cat, L-BFGS-H at CN 1e-9: energy/area " << std::setprecision(12) << w.result.energy_normalized << " after "
+                                               << w.result.summary.iterations << " iterations");
+    return w.result.energy_normalized;
+  }();
+  return e;
+}
+}  // namespace
+
 TEST_CASE("cat: PN, DOT, L-BFGS and Laplacian-initialized L-BFGS reach the CN target with no flip and agree") {
   const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
-  std::map<std::string, double> energy;
+  const double e_star = cat_minimum(cat);
+  // The value the CLI check (tests/cli/check_uv_cli.cmake) expects from its default-tolerance run.
+  CHECK(e_star == doctest::Approx(6.529).epsilon(1e-3));
   for (const std::string method : {"pn", "dot", "lbfgs", "lbfgs-pd", "lbfgs-h"}) {
-    uv::UvOptions o;
-    o.method = method;
-    const Watched w = run(cat, o);
-    check_run(w, method);
-    energy[method] = w.result.energy_normalized;
-  }
-  // Symmetric Dirichlet's minimum is 4; the cat's, from its curvature, about 6.529.
-  CHECK(energy["pn"] == doctest::Approx(6.529).epsilon(1e-3));
-  for (const auto& [method, e] : energy) {
-    INFO(method << " " << e << " vs pn " << energy["pn"]);
-    CHECK(std::abs(e - energy["pn"]) <= 1e-3 * energy["pn"]);
+    for (const double tolerance : {1e-3, kCatTolerance}) {
+      CAPTURE(tolerance);
+      uv::UvOptions o;
+      o.method = method;
+      o.tolerance = tolerance;
+      const Watched w = run(cat, o);
+      check_run(w, method);
+      const double e = w.result.energy_normalized;
+      MESSAGE("cat, " << method << " at CN " << tolerance << ": energy/area " << std::setprecision(12) << e
+                      << ", relative gap " << (e - e_star) / e_star << ", " << w.result.summary.iterations
+                      << " iterations");
+      // At the default tolerance 1e-3 within 1e-3 of the minimum (the CLI's window); at
+      // kCatTolerance the methods agree with it to kCatAgreement.
+      CHECK(e >= e_star * (1.0 - 1e-9));
+      CHECK(e - e_star <= (tolerance == kCatTolerance ? kCatAgreement : 1e-3) * e_star);
+    }
   }
 }
 
 TEST_CASE("cat: partitioned DOT (coarse levels, grown overlap) and the secant Hessian reach PN's minimum") {
   const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
-  uv::UvOptions reference;
-  reference.method = "pn";
-  reference.tolerance = 1e-4;
-  const double e_pn = run(cat, reference).result.energy_normalized;
+  const double e_pn = cat_minimum(cat);
   struct Variant {
     std::string name, method;
     int subdomains, overlap;
@@ -107,9 +135,10 @@ TEST_CASE("cat: partitioned DOT (coarse levels, grown overlap) and the secant He
     const Watched w = run(cat, o);
     check_run(w, v.name);
     if (v.subdomains > 0) CHECK(w.result.subdomains == v.subdomains);
-    // 1e-3 as for the other methods: the free-boundary SD energy is not convex, and the rigid
-    // coarse level ends in a neighbouring minimum 5e-4 above PN's.
-    INFO(v.name << " " << w.result.energy_normalized << " vs pn " << e_pn);
+    // At CN 1e-4 the variants stop within 1e-4 of E* (the rigid coarse level 2.5e-4 above it), so
+    // 1e-3 separates a loose stop from a different minimum.
+    INFO(v.name << " " << w.result.energy_normalized << " vs E* " << e_pn);
+    MESSAGE("cat, " << v.name << " at CN 1e-4: relative gap " << (w.result.energy_normalized - e_pn) / e_pn);
     CHECK(std::abs(w.result.energy_normalized - e_pn) <= 1e-3 * e_pn);
   }
 }
