@@ -328,3 +328,31 @@ TEST_CASE("count_flipped counts exactly the triangles and tets of non-positive o
   P(3, 2) = 1.0;  // lifted to z = 1: positively oriented
   CHECK(count_flipped(P, one) == 0);
 }
+
+#include <tbb/global_control.h>
+
+TEST_CASE("3D bar twist and 2D gecko: DOT and PN give the same bits with 1 and with 2 threads") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  box_tet_mesh(8, 2, 2, 0.5, V, T);
+  const Handles bar = handles_from_rules(V, script_rules("twist", 90.0, 0.02, 3, V));
+  const auto gecko = dd_opt::mesh::read_planar_obj(kData + "/gecko.obj");
+  const Handles gh = read_handles(kData + "/gecko_constraints.txt", gecko.vertices.rows(), 2);
+  for (const std::string method : {"dot", "pn"}) {
+    for (const bool is_bar : {true, false}) {
+      CAPTURE(method);
+      CAPTURE(is_bar);
+      auto solve = [&](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        DeformOptions o;
+        o.method = method;
+        return is_bar ? deform(V, T, bar, o) : deform(gecko.vertices, gecko.elements, gh, o);
+      };
+      const DeformResult one = solve(1), two = solve(2);
+      REQUIRE(one.converged);
+      CHECK(one.iterations == two.iterations);
+      CHECK(one.energy == two.energy);
+      CHECK((one.positions.array() == two.positions.array()).all());
+    }
+  }
+}

@@ -295,3 +295,25 @@ TEST_CASE("unknown names and impossible options are clear errors") {
   CHECK_THROWS_WITH_AS(uv::parameterize(closed, {}, "tet.obj"), doctest::Contains("tet.obj: not a disk"),
                        uv::TopologyError);
 }
+
+#include <tbb/global_control.h>
+
+TEST_CASE("cat: DOT and PN give the same bits with 1 and with 2 threads") {
+  const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
+  for (const std::string method : {"dot", "pn"}) {
+    CAPTURE(method);
+    auto solve = [&](int threads) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      uv::UvOptions o;
+      o.method = method;
+      o.subdomains = 4;
+      return uv::parameterize(cat, o);
+    };
+    const uv::UvResult one = solve(1), two = solve(2);
+    REQUIRE(one.summary.converged());
+    CHECK(one.summary.iterations == two.summary.iterations);
+    CHECK(one.energy == two.energy);
+    REQUIRE(one.uv.rows() == two.uv.rows());
+    CHECK((one.uv.array() == two.uv.array()).all());
+  }
+}
