@@ -12,18 +12,26 @@ target_compile_definitions(dd_opt_test_main PUBLIC
   DD_OPT_PROJECT_DATA_DIR="${DD_OPT_PROJECT_DATA_DIR}"
   DD_OPT_SHARED_DATA_DIR="${DD_OPT_SHARED_DATA_DIR}")
 
+# The sanitizer preset skips every test labelled `no-asan`; with this option it does not build
+# their executables either (compile time is most of that preset's cost).
+option(DD_OPT_SKIP_NO_ASAN_TESTS "Do not build the test executables whose tests are labelled no-asan" OFF)
+
 # dd_opt_add_test(NAME [NO_ASAN] SOURCES a.cpp b.cpp LIBS lib...): one doctest executable, each
 # TEST_CASE a ctest test. NO_ASAN labels the tests `no-asan`: too slow under the sanitizers, they
-# run in the release preset only (CMakePresets.json).
+# run in the release preset only (CMakePresets.json). Callers that set more properties on the
+# target check `if(TARGET NAME)`: with DD_OPT_SKIP_NO_ASAN_TESTS a NO_ASAN target is not made.
 function(dd_opt_add_test name)
   cmake_parse_arguments(T "NO_ASAN" "" "SOURCES;LIBS" ${ARGN})
+  if(T_NO_ASAN AND DD_OPT_SKIP_NO_ASAN_TESTS)
+    return()
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE dd_opt_test_main ${T_LIBS})
-  set(labels "")
+  set(properties TIMEOUT 900)
   if(T_NO_ASAN)
-    set(labels no-asan)
+    list(APPEND properties LABELS no-asan)
   endif()
-  doctest_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 900 LABELS "${labels}")
+  doctest_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES ${properties})
 endfunction()
 
 add_subdirectory(core)

@@ -35,10 +35,12 @@ set_tests_properties(cli:uv_outputs_and_errors PROPERTIES TIMEOUT 300)
 # The OBJ / VTU files of simulate, deform and uv read back and compared with library runs.
 dd_opt_add_test(test_cli_outputs NO_ASAN SOURCES test_cli_outputs.cpp
   LIBS dd_opt_elastodynamics dd_opt_deform dd_opt::uv dd_opt_mesh)
-target_compile_definitions(test_cli_outputs PRIVATE
-  DD_OPT_CLI="$<TARGET_FILE:dd_opt_cli>"
-  DD_OPT_CLI_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_outputs")
-add_dependencies(test_cli_outputs dd_opt_cli)
+if(TARGET test_cli_outputs)
+  target_compile_definitions(test_cli_outputs PRIVATE
+    DD_OPT_CLI="$<TARGET_FILE:dd_opt_cli>"
+    DD_OPT_CLI_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_outputs")
+  add_dependencies(test_cli_outputs dd_opt_cli)
+endif()
 # Non-finite numbers: a scene whose Young's modulus overflows the CN target is refused naming the
 # key (exit 1, never "converged"); a valid scene whose energy overflows stops at frame 1 naming it.
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/young_1e300.json"
