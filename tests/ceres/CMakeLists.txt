@@ -15,3 +15,9 @@ endif()
 if(TARGET dd_opt_uv)
   dd_opt_add_test(test_ceres_uv SOURCES test_ceres_uv.cpp LIBS Ceres::ceres dd_opt::uv)
 endif()
+if(TARGET dd_opt_elastodynamics)
+  # The production time step (problems/elastodynamics' Simulation) against Ceres.
+  dd_opt_add_test(test_ceres_elastodynamics NO_ASAN
+    SOURCES test_ceres_elastodynamics.cpp
+    LIBS Ceres::ceres dd_opt_elastodynamics)
+endif()
