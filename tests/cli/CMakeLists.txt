@@ -41,6 +41,15 @@ if(TARGET test_cli_outputs)
     DD_OPT_CLI_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_outputs")
   add_dependencies(test_cli_outputs dd_opt_cli)
 endif()
+# Runs of `dd_opt simulate` killed with SIGKILL (at random moments, inside its atomic writes) or
+# whose writes fail (disk full, read-only folder): nothing half-written, resumes bit-identical.
+dd_opt_add_test(test_cli_faults NO_ASAN SOURCES test_cli_faults.cpp)
+if(TARGET test_cli_faults)
+  target_compile_definitions(test_cli_faults PRIVATE
+    DD_OPT_CLI="$<TARGET_FILE:dd_opt_cli>"
+    DD_OPT_CLI_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_faults")
+  add_dependencies(test_cli_faults dd_opt_cli)
+endif()
 # Non-finite numbers: a scene whose Young's modulus overflows the CN target is refused naming the
 # key (exit 1, never "converged"); a valid scene whose energy overflows stops at frame 1 naming it.
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/young_1e300.json"

@@ -1,5 +1,6 @@
 #include "dd_opt/elastodynamics/simulate.hpp"
 
+#include "dd_opt/mesh/atomic_file.hpp"
 #include "dd_opt/mesh/mesh.hpp"
 #include "dd_opt/mesh/obj.hpp"
 #include "dd_opt/mesh/vtu.hpp"
@@ -26,17 +27,6 @@ void load_scene_mesh(const Scene& scene, Eigen::MatrixXd& rest, Eigen::MatrixXi&
 }
 
 namespace {
-
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw std::runtime_error(path.string() + ": cannot write");
-    out << text;
-    if (!out) throw std::runtime_error(path.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
 
 std::string frame_name(int frame) {
   char buf[32];
@@ -167,7 +157,7 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
     }
     writer.drop_pvd_after(sim->frame());
   } else {
-    write_text_atomically(dir / "scene.json", to_json(scene).dump(2) + "\n");
+    mesh::write_file_atomic(dir / "scene.json", to_json(scene).dump(2) + "\n");
     writer.write_frame(*sim);
     if (options.on_picture) options.on_picture(*sim, dir, false);
   }
@@ -197,7 +187,7 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
                       {"total_time_s", total},
                       {"mean_time_per_frame_s", total / n},
                       {"mean_iterations_per_frame", static_cast<double>(iterations) / n}};
-    write_text_atomically(dir / "summary.json", result.summary.dump(2) + "\n");
+    mesh::write_file_atomic(dir / "summary.json", result.summary.dump(2) + "\n");
   };
 
   while (sim->frame() < scene.time.frames) {
@@ -216,14 +206,16 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
       rows << rec.frame << ',' << it.iteration << ',' << it.energy << ',' << it.gradient_norm << ',' << it.step << ','
            << it.line_search_evaluations << ',' << it.time.total << '\n';
     csv += rows.str();
-    // Order matters for resuming: outputs of the frame, then the checkpoint, then the summary.
+    // The checkpoint comes last: a run killed or stopped by a write error at any point of this
+    // sequence resumes from the previous frame's checkpoint, and resuming drops whatever the
+    // frame files, iterations.csv and summary.json hold beyond the checkpoint's frame.
     writer.write_frame(*sim);
-    write_text_atomically(csv_path, csv);
-    sim->save_checkpoint(checkpoint);
+    mesh::write_file_atomic(csv_path, csv);
     write_summary();
+    sim->save_checkpoint(checkpoint);
     if (options.on_frame) options.on_frame(*sim, &result.frames.back(), scene.time.frames);
   }
-  if (result.frames.empty() || !options.resume || true) write_summary();
+  write_summary();  // also when resuming a finished run, or when there was no frame to run
   if (options.on_picture) options.on_picture(*sim, dir, true);
   return result;
 }

@@ -1,5 +1,6 @@
 #include "dd_opt/elastodynamics/simulation.hpp"
 #include "checkpoint.hpp"
+#include "dd_opt/mesh/atomic_file.hpp"
 #include "dd_opt/mesh/geometry.hpp"
 
 #include "dd_opt/assembly/element_objective.hpp"
@@ -203,18 +204,12 @@ class SimulationImpl final : public Simulation {
   }
 
   void save_checkpoint(const std::filesystem::path& path) const override {
-    const std::filesystem::path tmp = path.string() + ".tmp";
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw std::runtime_error(path.string() + ": cannot write the checkpoint");
-      const std::int64_t header[3] = {frame_, num_nodes(), d};
-      out.write(kCheckpointMagic, sizeof kCheckpointMagic);
-      out.write(reinterpret_cast<const char*>(header), sizeof header);
-      for (const Eigen::VectorXd* v : {&x_, &v_, &dx_elastic_})
-        out.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(v->size() * sizeof(double)));
-      if (!out) throw std::runtime_error(path.string() + ": writing the checkpoint failed");
-    }
-    std::filesystem::rename(tmp, path);
+    const std::int64_t header[3] = {frame_, num_nodes(), d};
+    std::string bytes(kCheckpointMagic, sizeof kCheckpointMagic);
+    bytes.append(reinterpret_cast<const char*>(header), sizeof header);
+    for (const Eigen::VectorXd* v : {&x_, &v_, &dx_elastic_})
+      bytes.append(reinterpret_cast<const char*>(v->data()), static_cast<std::size_t>(v->size()) * sizeof(double));
+    mesh::write_file_atomic(path, bytes);
   }
 
   void load_checkpoint(const std::filesystem::path& path) override {

@@ -83,30 +83,6 @@ FileBuffer read_file(const std::filesystem::path& path) {
   return FileBuffer(data.release(), have, false);
 }
 
-void write_file_atomic(const std::filesystem::path& path, std::string_view data) {
-  const std::string name = path.string();
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  const std::string tmp_name = tmp.string();
-  std::FILE* f = std::fopen(tmp_name.c_str(), "wb");
-  if (f == nullptr)
-    throw MeshError::in_file(name, "cannot create " + tmp_name + ": " + std::strerror(errno),
-                             "a writable folder");
-  const bool ok_write = std::fwrite(data.data(), 1, data.size(), f) == data.size();
-  const int err = errno;
-  const bool ok_close = std::fclose(f) == 0;
-  if (!ok_write || !ok_close) {
-    std::remove(tmp_name.c_str());
-    throw MeshError::in_file(name, "cannot write " + tmp_name + ": " + std::strerror(err),
-                             "enough disk space");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp_name.c_str());
-    throw MeshError::in_file(name, "cannot rename " + tmp_name + ": " + ec.message());
-  }
-}
 
 std::string lower_extension(const std::filesystem::path& path) {
   std::string e = path.extension().string();
@@ -223,3 +199,34 @@ Index to_index(std::uint64_t n, const Cursor& c, std::string_view what) {
 }
 
 }  // namespace dd_opt::mesh::detail
+
+namespace dd_opt::mesh {
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view data) {
+  const std::string name = path.string();
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  const std::string tmp_name = tmp.string();
+  std::FILE* f = std::fopen(tmp_name.c_str(), "wb");
+  if (f == nullptr)
+    throw MeshError::in_file(name, "cannot create " + tmp_name + ": " + std::strerror(errno),
+                             "a writable folder");
+  // fwrite only buffers: a full disk is often reported by the flush in fclose, so the reason is
+  // taken from whichever call failed first.
+  int err = 0;
+  if (std::fwrite(data.data(), 1, data.size(), f) != data.size()) err = errno;
+  if (std::fclose(f) != 0 && err == 0) err = errno;
+  if (err != 0) {
+    std::remove(tmp_name.c_str());
+    throw MeshError::in_file(name, "cannot write " + tmp_name + ": " + std::strerror(err),
+                             "enough disk space and a writable folder");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp_name.c_str());
+    throw MeshError::in_file(name, "cannot rename " + tmp_name + ": " + ec.message());
+  }
+}
+
+}  // namespace dd_opt::mesh

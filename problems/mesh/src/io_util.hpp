@@ -2,6 +2,7 @@
 // Internal helpers of dd_opt_mesh: file reading, atomic writing, number formatting and a cursor
 // that parses text (with line numbers) and binary data (with byte offsets) from a memory buffer.
 
+#include <dd_opt/mesh/atomic_file.hpp>
 #include <dd_opt/mesh/mesh.hpp>
 #include <dd_opt/mesh/mesh_error.hpp>
 
@@ -45,9 +46,7 @@ class FileBuffer {
 /// Reads the whole file; MeshError if it cannot be opened or read.
 FileBuffer read_file(const std::filesystem::path& path);
 
-/// Writes `data` to `path.tmp`, then renames it to `path`. MeshError on failure (the temporary
-/// file is removed).
-void write_file_atomic(const std::filesystem::path& path, std::string_view data);
+using mesh::write_file_atomic;  // dd_opt/mesh/atomic_file.hpp
 
 /// Appends the shortest text that reads back to exactly `v`.
 inline void append_double(std::string& out, double v) {

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Runs a scene frame by frame and writes its outputs (docs/output-format.md):
+/// Runs a scene frame by frame and writes its outputs:
 ///
 ///     OUT/scene.json            the effective scene
 ///     OUT/frames/NNNN.obj       boundary surface of each written frame (2D: the whole mesh, z = 0)
@@ -10,8 +10,12 @@
 ///     OUT/checkpoint.bin        the state after the last finished frame (for --resume)
 ///     OUT/summary.json          per-frame records and totals, rewritten after every frame
 ///
-/// Every file is replaced atomically, so an interrupted run loses nothing already finished, and
-/// `resume` continues from the checkpoint bit-identically.
+/// Every file is replaced atomically (mesh::write_file_atomic), the checkpoint last of a frame's
+/// files, so a run killed at any moment loses nothing already finished and leaves no file
+/// half-written; `resume` continues from the checkpoint bit-identically (for the same thread
+/// count), dropping what iterations.csv, summary.json and frames.pvd hold beyond its frame. A
+/// file that cannot be written throws (the message names it and the system's reason) and leaves
+/// the last checkpoint intact.
 
 #include "dd_opt/elastodynamics/scene.hpp"
 #include "dd_opt/elastodynamics/simulation.hpp"
