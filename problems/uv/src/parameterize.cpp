@@ -3,6 +3,7 @@
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
 #include "dd_opt/isotropic/distortion_models.hpp"
+#include "dd_opt/mesh/geometry.hpp"
 #include "dd_opt/isotropic/laplacian.hpp"
 #include "dd_opt/isotropic/signed_svd.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
@@ -109,15 +110,6 @@ double rest_stiffness(const UvModel& model) {
   return Eigen::SelfAdjointEigenSolver<Mat<2>>(S, Eigen::EigenvaluesOnly).eigenvalues().cwiseAbs().maxCoeff();
 }
 
-/// ‖ℓ‖₂², ℓ_v = Σ over faces at v of the length of the edge opposite v (on the 3D surface).
-double one_ring_perimeter_norm_sq(const mesh::SurfaceMesh& mesh) {
-  Eigen::VectorXd l = Eigen::VectorXd::Zero(mesh.vertices.rows());
-  for (Eigen::Index t = 0; t < mesh.faces.rows(); ++t)
-    for (int a = 0; a < 3; ++a)
-      l[mesh.faces(t, a)] += (mesh.vertices.row(mesh.faces(t, (a + 1) % 3)) - mesh.vertices.row(mesh.faces(t, (a + 2) % 3))).norm();
-  return l.squaredNorm();
-}
-
 Eigen::MatrixXd as_uv(const Vector& x) {
   return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>(x.data(), x.size() / 2, 2);
 }
@@ -221,7 +213,7 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
 
   // CN target.
   const double kappa = rest_stiffness(model);
-  const double target = options.tolerance * kappa * std::sqrt(one_ring_perimeter_norm_sq(mesh));
+  const double target = options.tolerance * kappa * std::sqrt(mesh::opposite_facet_norm_sq(mesh.vertices, mesh.faces));
 
   UvResult result;
   result.total_area = 0.0;

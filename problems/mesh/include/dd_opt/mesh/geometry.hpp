@@ -19,9 +19,10 @@ namespace dd_opt::mesh {
 std::pair<std::vector<Index>, std::vector<Index>> select_border_slabs(const Eigen::MatrixXd& rest_positions,
                                                                       double handle_ratio);
 
-/// ‖l‖₂² with l_v = Σ_{e∋v} the area of e's face opposite v (tetrahedra, 3 columns of `rest`)
-/// or the length of the edge opposite v (triangles, 2 columns): the mesh term of the
-/// characteristic-norm target.
-double opposite_facet_norm_sq(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements);
+/// ‖l‖₂² with l_v = Σ_{e∋v} the area of e's face opposite v (tetrahedra: 4 columns of
+/// `elements`, 3 of `positions`) or the length of the edge opposite v (triangles: 3 columns of
+/// `elements`, positions in any dimension, so a surface mesh in 3D too): the mesh term of the
+/// characteristic-norm target. std::invalid_argument for other element shapes.
+double opposite_facet_norm_sq(const Eigen::MatrixXd& positions, const Eigen::MatrixXi& elements);
 
 }  // namespace dd_opt::mesh
