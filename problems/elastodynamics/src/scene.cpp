@@ -250,6 +250,43 @@ std::vector<std::string> Scene::validation_errors() const {
   if (!finite(time.dt) || !(time.dt > 0.0)) e.push_back("/time/dt must be > 0, got " + num(time.dt));
   if (time.frames < 1) e.push_back("/time/frames must be >= 1, got " + std::to_string(time.frames));
 
+  // Scales derived from /size, /material/density and /time/dt that must be normal doubles
+  // (rules and reasons in scene.hpp, "Derived scales"). Each is checked only when its inputs
+  // are valid and the scales it builds on passed, so one cause gives one message.
+  if ((mesh.dimension == 2 || mesh.dimension == 3) && finite(size) && size > 0.0 && finite(material.density) &&
+      material.density > 0.0 && finite(time.dt) && time.dt > 0.0) {
+    const int d = mesh.dimension;
+    const std::string dim = std::to_string(d);
+    auto flow = [](double v) { return std::isinf(v) ? "overflows" : "underflows"; };
+    const double h = time.dt, h2 = h * h, h4 = h2 * h2;
+    const bool dt_ok = std::isnormal(h4);
+    if (!dt_ok)
+      e.push_back("/time/dt = " + num(h) + ": h^4 = " + num(h4) + " " + flow(h4) +
+                  " (the characteristic-norm target carries h^4, the elastic term h^2, the velocities 1/h; "
+                  "dt^4 is a normal double for dt in about [1.2e-77, 1.2e77])");
+    const double L = size, volume = d == 3 ? L * L * L : L * L;
+    const std::string measures = d == 3 ? "volumes" : "areas";
+    if (!std::isnormal(volume)) {
+      e.push_back("/size = " + num(L) + ": the rest element " + measures + " " +
+                  (std::isinf(volume) ? "overflow" : "underflow") + " (they are at most size^" + dim + " = " +
+                  num(volume) + ", the mesh being rescaled so that its largest extent is /size)");
+    } else {
+      const double rho = material.density, mass = rho * volume;
+      const std::string with_size = "/material/density = " + num(rho) + " with /size = " + num(L);
+      if (!std::isnormal(mass)) {
+        e.push_back(with_size + ": the mass scale density*size^" + dim + " = " + num(mass) + " " +
+                    (std::isinf(mass) ? "is not finite: the lumped masses overflow"
+                                      : "underflows: every lumped mass would be subnormal or 0"));
+      } else if (dt_ok) {
+        const double v = L / h, inertia = 0.5 * mass * v * v;
+        if (!std::isnormal(inertia))
+          e.push_back(with_size + " and /time/dt = " + num(h) + ": the inertia energy scale density*size^" + dim +
+                      "*(size/dt)^2/2 = " + num(inertia) + " (the kinetic energy of the body moving its own size "
+                      "in one time step) " + flow(inertia));
+      }
+    }
+  }
+
   // gravity
   for (int i = 0; i < 3; ++i)
     if (!finite(gravity.vector[static_cast<std::size_t>(i)]))

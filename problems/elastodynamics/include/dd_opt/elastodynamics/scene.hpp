@@ -150,6 +150,29 @@ struct Scene {
 
   /// Every problem found, each naming the field by its JSON pointer ("/material/poisson must be
   /// in (-1, 0.5), got 0.5"). Empty when the scene is valid.
+  ///
+  /// **Derived scales.** Numbers that are each valid can still make what is computed from them
+  /// overflow or underflow. With d = /mesh/dimension, L = /size, ρ = /material/density and
+  /// h = /time/dt, and since the rest shape is rescaled so that its largest bounding-box extent is
+  /// L (every element then fits in an L^d box, the whole mesh too), these must be normal doubles
+  /// (finite, not 0, not subnormal), each checked only when the ones before it passed:
+  ///   - h⁴ (dt in about [1.2e-77, 1.2e77]): the CN target carries h⁴, the h²-scaled incremental
+  ///     potential h², the velocities (x − xₙ)/h and the inertia scale 1/h²;
+  ///   - L^d, the bound on every rest element's volume (area in 2D): past it the element measures
+  ///     overflow; below DBL_MIN they are all subnormal or 0 (message names /size);
+  ///   - ρ L^d, the bound on the total mass, so the scale of every lumped mass: an overflow gives
+  ///     infinite masses, an underflow subnormal or zero ones (names /material/density, /size);
+  ///   - ½ ρ L^d (L/h)², the inertia term ½‖x − x̃‖²_M / h² of the incremental potential at a
+  ///     displacement of the body's own size (the kinetic energy of the body moving its own size in
+  ///     one step): if it overflows so does the energy of any step of that size, and the line search
+  ///     cannot compare trial points (ρ = 1e308 or L = 1e100 at h = 0.025); if it underflows the
+  ///     inertia term vanishes from the energy (names /material/density, /size and /time/dt).
+  /// These are bounds, not caps: scenes far inside them can still fail to converge in double
+  /// precision when the elastic forces fall below the rounding of the inertia term (the 20-triangle
+  /// grid with E = 1e5, h = 0.025 ends line_search_failed from ρ = 1e18 at L = 1, or from L = 1e10
+  /// at ρ = 1000): that is a non-converged status, not an error. What depends on
+  /// the mesh itself (each lumped mass, each rescaled element, the CN target's ‖C‖_F² and ‖l‖²
+  /// and their product with each step's tolerance) is checked by Simulation::create.
   std::vector<std::string> validation_errors() const;
   /// Throws SceneError with all validation_errors() (one per line) if there are any.
   void validate() const;
