@@ -8,4 +8,5 @@ dd_opt_add_test(test_mesh
     test_boundary.cpp
     test_vtu.cpp
     test_robustness.cpp
+    test_bad_numbers.cpp
   LIBS dd_opt_mesh)
