@@ -68,3 +68,58 @@ add_test(NAME cli:simulate_energy_overflow_message
     $<TARGET_FILE:dd_opt_cli> "${CMAKE_CURRENT_BINARY_DIR}/gravity_1e308.json" "${CMAKE_CURRENT_BINARY_DIR}/work/gravity")
 set_tests_properties(cli:simulate_energy_overflow_message PROPERTIES
   PASS_REGULAR_EXPRESSION "gravity_1e308.json: frame 1 of 2: the pn solve hit a non-finite value \\(the energy at the starting point is not finite \\(inf\\)\\)[^\n]*\nexit status 1")
+# Valid numbers whose derived quantities overflow or underflow (tests/elastodynamics/
+# test_bad_numbers.cpp, tests/mesh/test_bad_numbers.cpp, tests/deform/test_deform.cpp): each is
+# an error naming the key, or the file, line and element, with exit status 1; never "converged".
+# A density of 1e308 and a size of 1e100 used to end every frame line_search_failed (exit 2).
+set(_bad_numbers "${CMAKE_CURRENT_BINARY_DIR}/bad_numbers")
+set(_bad_numbers_run "\"$0\" \"$@\"; echo \"exit status $?\"")
+file(WRITE "${_bad_numbers}/density_1e308.json"
+  "{\"mesh\": {\"grid\": {\"resolution\": 20}}, \"material\": {\"density\": 1e308}, \"time\": {\"frames\": 2},\n"
+  " \"script\": {\"name\": \"bend\"}, \"output\": {\"obj\": false, \"vtu\": false}}\n")
+file(WRITE "${_bad_numbers}/size_1e100.json"
+  "{\"mesh\": {\"grid\": {\"resolution\": 20}}, \"size\": 1e100, \"time\": {\"frames\": 2},\n"
+  " \"script\": {\"name\": \"bend\"}, \"output\": {\"obj\": false, \"vtu\": false}}\n")
+# A tet mesh of size 1e-105 (volumes 1.7e-316, subnormal) and a planar square of size 1e-155
+# (areas 5e-311): they used to be read (deform then met infinite energies, exit 2) or called
+# degenerate against a tolerance that had underflowed to 0.
+file(WRITE "${_bad_numbers}/tiny_tets.msh"
+  "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n5\n1 0 0 0\n2 1e-105 0 0\n3 0 1e-105 0\n4 0 0 1e-105\n"
+  "5 1e-105 1e-105 1e-105\n$EndNodes\n$Elements\n2\n1 4 0 1 2 3 4\n2 4 0 2 5 3 4\n$EndElements\n")
+file(WRITE "${_bad_numbers}/tiny_tets.json"
+  "{\"mesh\": {\"path\": \"tiny_tets.msh\"}, \"time\": {\"frames\": 2}, \"solver\": {\"method\": \"pn\"},\n"
+  " \"output\": {\"obj\": false, \"vtu\": false}}\n")
+file(WRITE "${_bad_numbers}/tiny_square.obj" "v 0 0 0\nv 1e-155 0 0\nv 0 1e-155 0\nv 1e-155 1e-155 0\nf 1 2 3\nf 2 4 3\n")
+file(WRITE "${_bad_numbers}/tiny_square.off" "OFF\n4 2 0\n0 0 0\n1e-155 0 0\n0 1e-155 0\n1e-155 1e-155 0\n3 0 1 2\n3 1 3 2\n")
+add_test(NAME cli:simulate_density_overflow_message
+  COMMAND sh -c "${_bad_numbers_run}" $<TARGET_FILE:dd_opt_cli> simulate "${_bad_numbers}/density_1e308.json"
+    --out "${_bad_numbers}/work/density" --quiet --no-pictures)
+set_tests_properties(cli:simulate_density_overflow_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "density_1e308.json: invalid scene:\n  /material/density = 1e\\+308 with /size = 1 and /time/dt = 0.025: the inertia energy scale density\\*size\\^2\\*\\(size/dt\\)\\^2/2 = inf \\(the kinetic energy of the body moving its own size in one time step\\) overflows\nexit status 1")
+add_test(NAME cli:simulate_size_overflow_message
+  COMMAND sh -c "${_bad_numbers_run}" $<TARGET_FILE:dd_opt_cli> simulate "${_bad_numbers}/size_1e100.json"
+    --out "${_bad_numbers}/work/size" --quiet --no-pictures)
+set_tests_properties(cli:simulate_size_overflow_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "size_1e100.json: invalid scene:\n  /material/density = 1000 with /size = 1e\\+100 and /time/dt = 0.025: the inertia energy scale density\\*size\\^2\\*\\(size/dt\\)\\^2/2 = inf [^\n]*overflows\nexit status 1")
+add_test(NAME cli:simulate_subnormal_volumes_message
+  COMMAND sh -c "${_bad_numbers_run}" $<TARGET_FILE:dd_opt_cli> simulate "${_bad_numbers}/tiny_tets.json"
+    --out "${_bad_numbers}/work/tiny_tets" --quiet --no-pictures)
+set_tests_properties(cli:simulate_subnormal_volumes_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "tiny_tets.msh:14: tetrahedron 0 \\(0-based\\) has a volume of 1.66667e-316, below the smallest normal double \\(2.22507e-308\\): its coordinates \\(bbox diagonal 1.73205e-105\\) are too small for double precision[^\n]*\nexit status 1")
+add_test(NAME cli:deform_subnormal_areas_message
+  COMMAND sh -c "${_bad_numbers_run}" $<TARGET_FILE:dd_opt_cli> deform "${_bad_numbers}/tiny_square.obj"
+    --rule "x min 0.1" --rule "x max 0.1 translate 1e-156 0" -o "${_bad_numbers}/work/deform_tiny" --quiet --no-picture)
+set_tests_properties(cli:deform_subnormal_areas_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "tiny_square.obj:5: triangle 0 \\(0-based\\) has an area of 5e-311, below the smallest normal double[^\n]*\nexit status 1")
+add_test(NAME cli:uv_subnormal_areas_message
+  COMMAND sh -c "${_bad_numbers_run}" $<TARGET_FILE:dd_opt_cli> uv "${_bad_numbers}/tiny_square.off"
+    -o "${_bad_numbers}/work/uv_tiny/out.obj" --quiet)
+set_tests_properties(cli:uv_subnormal_areas_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "tiny_square.off:7: face 0 \\(0-based\\) has an area of 5e-311, below the smallest normal double[^\n]*\nexit status 1")
+# Handle targets 1e200 away that fold no tet: the energy overflows at the start; deform used to
+# report "NOT converged" (exit 2) and now stops naming the increment and how far the targets are.
+add_test(NAME cli:deform_far_handles_message
+  COMMAND sh -c "${_bad_numbers_run}" $<TARGET_FILE:dd_opt_cli> deform box:8,2,2 --rule "x min 0.1"
+    --rule "x max 0.1 translate 1e200 0 0" -o "${_bad_numbers}/work/deform_far" --method pn --quiet --no-picture)
+set_tests_properties(cli:deform_far_handles_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "increment 1 \\(the handles 1 of the way to their targets\\): the pn solve hit a non-finite value \\(the energy at the starting point is not finite \\(inf\\)\\); the handle targets are up to 1e\\+200 from their rest positions[^\n]*\nexit status 1")

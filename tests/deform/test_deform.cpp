@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <sstream>
 #include <string>
+#include <vector>
 
 using namespace dd_opt::deform;
 using dd_opt::Index;
@@ -161,6 +162,73 @@ TEST_CASE("deform: bad handles, methods, energies and options are clear errors")
   CHECK_THROWS_WITH_AS(deform(V, F, h, o), doctest::Contains("tolerance"), DeformError);
   CHECK(!parse_energy("dirichlet"));
   CHECK(parse_energy("neo-hookean") == EnergyKind::kNeoHookean);
+}
+
+TEST_CASE("deform: meshes and handle targets too large or too small for doubles are clear errors, never converged") {
+  auto error_of = [](const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Handles& h, const DeformOptions& o) {
+    try {
+      const DeformResult r = deform(V, F, h, o);
+      return "(no error: " + r.termination + ")";
+    } catch (const DeformError& e) {
+      return std::string(e.what());
+    }
+  };
+  auto contains = [](const std::string& s, const std::string& part) {
+    INFO(s);
+    CHECK(s.find(part) != std::string::npos);
+  };
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(8, 2, 0.125, V, F);
+  const auto rules = [](const char* right) {
+    return std::vector<SlabRule>{parse_slab_rule("x min 0.05", 2), parse_slab_rule(right, 2)};
+  };
+  DeformOptions pn;
+  pn.method = "pn";
+  // Areas that underflow to subnormals (mesh built in memory; the readers refuse such files).
+  const Eigen::MatrixXd tiny = V * 1e-160;
+  contains(error_of(tiny, F, handles_from_rules(tiny, rules("x max 0.05 translate 1e-161 0")), pn),
+           "deform: rest element 0 (0-based) has an area of ");
+  contains(error_of(tiny, F, handles_from_rules(tiny, rules("x max 0.05 translate 1e-161 0")), pn),
+           "which is below the smallest normal double (2.2250738585072014e-308): its coordinates are too small");
+  // A tet bar of spacing 1e80: volumes are fine (1e240) but the facet areas' ||l||^2 of the CN
+  // target overflows (it used to end as non_finite_value, exit status 2).
+  Eigen::MatrixXd B;
+  Eigen::MatrixXi T;
+  box_tet_mesh(4, 2, 2, 1e80, B, T);
+  CHECK(error_of(B, T, handles_from_rules(B, script_rules("stretch", 0.1, 0.1, 3, B)), pn) ==
+        "deform: the characteristic-norm target of the final solve is inf: the sum of squares of the facet "
+        "measures, ||l||^2 = inf, overflows: the coordinates are too large for double precision (scale the mesh "
+        "down)");
+  // Every vertex a handle: a target of 0 (it used to be "one of gradient_tolerance and ... must be > 0").
+  Handles all;
+  for (Index v = 0; v < V.rows(); ++v) all.vertices.push_back(v);
+  all.targets = V;
+  contains(error_of(V, F, all, pn), "the characteristic-norm target of the final solve is 0: every vertex is a handle");
+  // Far targets that fold the mesh at any increment: the error says how far they are.
+  for (const std::string method : {"pn", "dot"}) {
+    CAPTURE(method);
+    DeformOptions o;
+    o.method = method;
+    o.subdomains = 2;
+    CHECK(error_of(V, F, handles_from_rules(V, rules("x max 0.05 translate 0 -1e200")), o) ==
+          "cannot move the handles without inverting elements: from 0 of the way, an increment of 9.53674e-07 "
+          "still inverts elements; the handle targets are up to 1e+200 from their rest positions, 9.70143e+199 "
+          "times the mesh's bounding-box diagonal");
+    // Far targets that fold nothing: the energy overflows at the start, which ends deform with an
+    // error naming the increment (it used to return termination non_finite_value, exit status 2).
+    CHECK(error_of(V, F, handles_from_rules(V, rules("x max 0.05 translate 1e200 0")), o) ==
+          "increment 1 (the handles 1 of the way to their targets): the " + method +
+              " solve hit a non-finite value (the energy at the starting point is not finite (inf)); the handle "
+              "targets are up to 1e+200 from their rest positions, 9.70143e+199 times the mesh's bounding-box "
+              "diagonal");
+    for (const char* far : {"x max 0.05 translate 1e308 0", "x max 0.05 translate -1e308 0", "x max 0.05 scale 1e300",
+                            "x max 0.05 translate 1e308 1e308"}) {
+      const std::string rule = far;
+      CAPTURE(rule);
+      contains(error_of(V, F, handles_from_rules(V, rules(far)), o), "the handle targets are up to ");
+    }
+  }
 }
 
 TEST_CASE("increments: a handle rotation that inverts its neighbours when applied at once") {

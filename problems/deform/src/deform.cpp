@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cfloat>
+#include <charconv>
 #include <cmath>
+#include <string>
 
 namespace dd_opt::deform {
 
@@ -17,6 +20,32 @@ std::vector<std::string> method_names_2d();
 
 namespace {
 constexpr std::array<std::string_view, 3> kEnergyNames = {"sd", "arap", "neo-hookean"};
+
+std::string shortest(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+/// Every rest element's measure (|det|/2 or |det|/6) must be a normal double: one that overflows
+/// makes the energy infinite, one that underflows (subnormal) has lost precision, and the rest
+/// shape's inverse, which every deformation gradient multiplies, overflows with it.
+void check_rest_measures(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements) {
+  const int d = static_cast<int>(rest.cols());
+  const char* what = d == 3 ? "a volume" : "an area";
+  for (Eigen::Index e = 0; e < elements.rows(); ++e) {
+    Eigen::MatrixXd D(d, d);
+    for (int k = 0; k < d; ++k) D.col(k) = (rest.row(elements(e, k + 1)) - rest.row(elements(e, 0))).transpose();
+    const double measure = std::abs(D.determinant()) / (d == 3 ? 6.0 : 2.0);
+    if (std::isnormal(measure)) continue;
+    const std::string element = "deform: rest element " + std::to_string(e) + " (0-based) has " + what + " of " +
+                                shortest(measure) + ", which ";
+    if (std::isinf(measure))
+      throw DeformError(element + "overflows: its coordinates are too large for double precision (scale the mesh down)");
+    throw DeformError(element + "is below the smallest normal double (" + shortest(DBL_MIN) +
+                      "): its coordinates are too small for double precision (scale the mesh up)");
+  }
+}
 }  // namespace
 
 std::optional<EnergyKind> parse_energy(std::string_view name) {
@@ -86,6 +115,7 @@ DeformResult deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements
   validate_handles(handles, n, d, "handles");
   if (const Index f = count_flipped(rest, elements); f > 0)
     throw DeformError("deform: " + std::to_string(f) + " rest elements are inverted or degenerate");
+  check_rest_measures(rest, elements);
   try {
     return d == 2 ? detail::solve_deform_2d(rest, elements, handles, options)
                   : detail::solve_deform_3d(rest, elements, handles, options);

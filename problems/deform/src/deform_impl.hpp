@@ -13,8 +13,12 @@
 #include "dd_opt/solvers/registry.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <string_view>
 
 namespace dd_opt::deform::detail {
 
@@ -81,6 +85,52 @@ Index count_flipped_dofs(const Eigen::VectorXd& x, const Eigen::MatrixXi& elemen
   return flipped;
 }
 
+inline std::string fmt_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+/// "; the handle targets are up to D from their rest positions, R times the mesh's
+/// bounding-box diagonal" when that ratio is large (≥ 1e3), else "": what makes far-away targets
+/// recognisable as the cause of an error.
+inline std::string handle_distance_note(const Eigen::MatrixXd& rest, const Handles& handles) {
+  double far = 0.0;
+  for (Index k = 0; k < handles.size(); ++k) {
+    const Index v = handles.vertices[static_cast<size_t>(k)];
+    far = std::max(far, (handles.targets.row(k) - rest.row(v)).stableNorm());
+  }
+  const double diagonal = (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).stableNorm();
+  if (!(far >= 1e3 * diagonal)) return {};
+  return "; the handle targets are up to " + fmt_g(far) + " from their rest positions, " + fmt_g(far / diagonal) +
+         " times the mesh's bounding-box diagonal";
+}
+
+/// The CN targets must be normal doubles: a zero, subnormal or infinite target can never be
+/// met or compared with (the solve bookkeeping would end it as non-finite or invalid options).
+inline void check_cn_target(const CharacteristicNormInputs& cn, double tolerance, double target, const char* key) {
+  if (std::isnormal(target)) return;
+  std::string why;
+  if (cn.num_fixed_nodes >= cn.num_nodes) {
+    why = "every vertex is a handle, so there is nothing to solve for";
+  } else if (!std::isnormal(cn.l_norm_sq)) {
+    why = std::string("the sum of squares of the facet measures, ||l||^2 = ") + fmt_g(cn.l_norm_sq) +
+          (std::isinf(cn.l_norm_sq) ? ", overflows: the coordinates are too large for double precision (scale the "
+                                      "mesh down)"
+                                    : ", underflows: the coordinates are too small for double precision (scale the "
+                                      "mesh up)");
+  } else if (!std::isnormal(cn.tangent_frobenius_sq)) {
+    why = "the energy's rest stiffness ||d2Psi/dF2(I)||_F^2 = " + fmt_g(cn.tangent_frobenius_sq) +
+          " is not a normal double (mu, lambda)";
+  } else {
+    why = std::string("the product of ") + key + " = " + fmt_g(tolerance) + ", ||d2Psi/dF2(I)||_F^2 = " +
+          fmt_g(cn.tangent_frobenius_sq) + " and ||l||^2 = " + fmt_g(cn.l_norm_sq) + " is out of range";
+  }
+  throw DeformError("deform: the characteristic-norm target of the " +
+                    std::string(std::string_view(key) == "tolerance" ? "final solve" : "increments") + " is " +
+                    fmt_g(target) + ": " + why);
+}
+
 template <int d>
 DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, const Handles& handles,
                           const DeformOptions& options) {
@@ -111,6 +161,8 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   const double final_target = characteristic_norm_target(cn);
   cn.tolerance = options.increment_tolerance;
   const double increment_target = characteristic_norm_target(cn);
+  check_cn_target(cn, options.tolerance, final_target, "tolerance");
+  check_cn_target(cn, options.increment_tolerance, increment_target, "increment_tolerance");
 
   DeformResult result;
   int increment = 0;
@@ -166,8 +218,9 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
       place_handles(trial, s_next);
       if (count_flipped_dofs<d>(trial, elements) == 0) break;
       if (length * 0.5 < std::ldexp(1.0, -options.max_halvings))
-        throw DeformError("cannot move the handles without inverting elements: from " + std::to_string(s) +
-                          " of the way, an increment of " + std::to_string(length) + " still inverts elements");
+        throw DeformError("cannot move the handles without inverting elements: from " + fmt_g(s) +
+                          " of the way, an increment of " + fmt_g(length) + " still inverts elements" +
+                          handle_distance_note(rest, handles));
       length *= 0.5;
       ++halvings;
     }
@@ -178,6 +231,12 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
     stopping.min_iterations = 0;
     method->set_stopping(stopping);
     last = method->solve(trial);
+    // Not a solve that failed to converge but one that cannot go on: its point is not a result,
+    // and a later increment must not start from it.
+    if (last.termination == TerminationType::kNonFiniteValue)
+      throw DeformError("increment " + std::to_string(increment) + " (the handles " + fmt_g(s_next) +
+                        " of the way to their targets): the " + options.method + " solve hit a non-finite value (" +
+                        last.message + ")" + handle_distance_note(rest, handles));
     if (!last.usable()) throw DeformError("method \"" + options.method + "\": " + last.message);
     x = std::move(trial);
     s = s_next;

@@ -109,7 +109,16 @@ struct DeformResult {
 /// Solves the problem. `rest` is n × d (d = 2: triangles, `elements` m × 3; d = 3: tets, m × 4),
 /// every element positively oriented.
 /// @throws DeformError for bad handles or options, an unknown method or energy, a rest mesh with
-///         an inverted or degenerate element, or when no injective increment is found.
+///         an inverted or degenerate element, or when no injective increment is found. Also
+///         for numbers that are valid but too large or small for doubles, naming the cause:
+///         a rest element whose measure (|det|/2, |det|/6) is not a normal double (it overflows,
+///         or is below DBL_MIN: coordinates of about 1e±154 in 2D, 1e±102 in 3D); a CN target
+///         that is not a normal double (every vertex a handle, or ‖ℓ‖² over- or underflowing:
+///         tet coordinates beyond about 1e77); and a solve that meets a non-finite energy or
+///         gradient (termination non_finite_value, e.g. handle targets 1e200 away that fold no
+///         element): that ends deform, naming the increment, rather than returning a result or
+///         starting the next increment from it. Errors about the handles add how far their
+///         targets are when that is over 1e3 times the mesh's bounding-box diagonal.
 DeformResult deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, const Handles& handles,
                     const DeformOptions& options);
 
