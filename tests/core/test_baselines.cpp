@@ -427,3 +427,37 @@ TEST_CASE("AQP rejects an impossible condition estimate") {
   CHECK(s.termination == TerminationType::kInvalidOptions);
   CHECK(s.message.find("condition_estimate") != std::string::npos);
 }
+
+TEST_CASE("the registry's decomposing methods widen overlapping subdomains and refuse overlap for block Jacobi") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  using P = decltype(obj);
+  auto registry = MethodRegistry<P>::with_defaults();
+  MethodContext<P> context;
+  context.objective = &obj;
+  context.incidence = incidence_of(net.springs, net.num_nodes());
+  context.parts = PartCount{3};
+  const auto dofs_in = [&](const char* name, int layers) {
+    MethodContext<P> c = context;
+    c.overlap_layers = layers;
+    auto method = registry.create(name, c);
+    REQUIRE(method->decomposition() != nullptr);
+    std::size_t total = 0;
+    for (const auto& sub : method->decomposition()->subdomains) total += sub.dofs.size();
+    return total;
+  };
+  for (const char* name : {"dot", "gsdd"}) {
+    CAPTURE(name);
+    CHECK(dofs_in(name, 1) > dofs_in(name, 0));
+  }
+  CHECK(dofs_in("lbfgs-jh", 0) == static_cast<std::size_t>(obj.num_dofs()));
+  MethodContext<P> c = context;
+  c.overlap_layers = 1;
+  try {
+    registry.create("lbfgs-jh", c);
+    FAIL("lbfgs-jh accepted overlap_layers = 1");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("lbfgs-jh") != std::string::npos);
+    CHECK(std::string(e.what()).find("overlap_layers = 1") != std::string::npos);
+  }
+}

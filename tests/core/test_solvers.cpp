@@ -230,3 +230,83 @@ TEST_CASE("a lagged operator is refreshed inside a solve by iteration count and 
   }
 }
 
+
+TEST_CASE("function_tolerance ends a solve whose energy stops changing, as not converged but usable") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  LbfgsOptions options;
+  options.stopping.gradient_tolerance = 1e-14;  // unreachable before the energy settles
+  options.stopping.max_iterations = 5000;
+  ScaledIdentityInverse op;
+  Vector x_off = net.rest_positions;
+  const SolverSummary off = solve_lbfgs(obj, x_off, op, options);
+  INFO(off.brief_report());
+  CHECK(off.termination != TerminationType::kFunctionTolerance);
+
+  options.stopping.function_tolerance = 1e-6;
+  Vector x = net.rest_positions;
+  const SolverSummary s = solve_lbfgs(obj, x, op, options);
+  INFO(s.brief_report() << "; " << s.message);
+  REQUIRE(s.termination == TerminationType::kFunctionTolerance);
+  CHECK_FALSE(s.converged());
+  CHECK(s.usable());
+  CHECK(s.iterations < off.iterations);
+  // The test is the one documented: the last iteration changed the energy by at most 1e-6
+  // relative, every earlier one by more.
+  const auto rel = [&](std::size_t k) {
+    return std::abs(s.records[k].energy - s.records[k - 1].energy) / std::abs(s.records[k - 1].energy);
+  };
+  CHECK(rel(s.records.size() - 1) <= 1e-6);
+  for (std::size_t k = 1; k + 1 < s.records.size(); ++k) CHECK(rel(k) > 1e-6);
+  CHECK(s.to_json()["termination"] == "function_tolerance");
+
+  options.stopping.function_tolerance = 1.0;
+  CHECK(solve_lbfgs(obj, x, op, options).termination == TerminationType::kInvalidOptions);
+  options.stopping.function_tolerance = 0.0;
+  options.stopping.max_stalled_iterations = 0;
+  const SolverSummary bad = solve_lbfgs(obj, x, op, options);
+  CHECK(bad.termination == TerminationType::kInvalidOptions);
+  CHECK(bad.message.find("max_stalled_iterations") != std::string::npos);
+}
+
+TEST_CASE("the L-BFGS curvature guard: an infinite threshold keeps no pair, which is history 0") {
+  SpringNet net(8, 6);
+  auto obj = make_problem(net);
+  LbfgsOptions options;
+  options.stopping.gradient_tolerance = 1e-8;
+  options.stopping.max_iterations = 300;  // history 0 is gradient descent: slow, and compared iterate by iterate
+  LaggedHessianInverse<decltype(obj)> op;
+  options.history = 0;
+  Vector x0 = net.rest_positions;
+  const SolverSummary none = solve_lbfgs(obj, x0, op, options);
+  options.history = 5;
+  options.curvature_threshold = std::numeric_limits<double>::max();
+  Vector x1 = net.rest_positions;
+  const SolverSummary guarded = solve_lbfgs(obj, x1, op, options);
+  INFO(none.brief_report() << "\n" << guarded.brief_report());
+  CHECK(guarded.iterations == none.iterations);
+  CHECK((x1 - x0).norm() == 0.0);
+  // With the default threshold the pairs are kept, and L-BFGS needs fewer iterations.
+  options.curvature_threshold = LbfgsOptions{}.curvature_threshold;
+  Vector x2 = net.rest_positions;
+  const SolverSummary lbfgs = solve_lbfgs(obj, x2, op, options);
+  INFO(lbfgs.brief_report());
+  CHECK(lbfgs.iterations < none.iterations);
+  options.curvature_threshold = -1.0;
+  CHECK(solve_lbfgs(obj, x2, op, options).termination == TerminationType::kInvalidOptions);
+}
+
+TEST_CASE("usable() means the returned energy is finite and not above the start's") {
+  SolverSummary s;
+  s.termination = TerminationType::kMaxIterations;
+  s.initial_energy = 2.0;
+  s.final_energy = 1.0;
+  CHECK(s.usable());
+  s.final_energy = 2.5;  // e.g. an ADMM solve stopped by its cap above its start
+  CHECK_FALSE(s.usable());
+  s.final_energy = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(s.usable());
+  s.final_energy = 1.0;
+  s.termination = TerminationType::kInvalidOptions;
+  CHECK_FALSE(s.usable());
+}

@@ -252,4 +252,35 @@ class SubdomainMatrices {
   std::vector<std::vector<Index>> gather_;
 };
 
+/// The two shapes of decomposition the methods use.
+enum class DecompositionLayout {
+  /// From an element partition: a subdomain is the nodes of its elements, so neighbouring
+  /// subdomains share their interface nodes (DOT, GSDD, ADMM-DD); widened by `overlap_layers`.
+  kOverlapping,
+  /// From a node partition: every node in exactly one subdomain (block Jacobi).
+  kNonOverlapping,
+};
+
+/// Partitions the mesh `inc` with `partitioner` and builds the decomposition, the one place
+/// every method's subdomains come from. The part count is `count.resolve(num_nodes)`, at most
+/// one part per element (overlapping) or per node (non-overlapping). An overlapping
+/// decomposition is then widened by `overlap_layers` rings of elements
+/// (`Decomposition::grow_overlap`); a non-overlapping one refuses `overlap_layers` > 0.
+template <Partitioner Part>
+Decomposition partition_into_subdomains(const ElementIncidence& inc, DecompositionLayout layout, PartCount count,
+                                        int dofs_per_node, int overlap_layers, const Part& partitioner) {
+  if (layout == DecompositionLayout::kNonOverlapping) {
+    if (overlap_layers != 0)
+      throw std::invalid_argument("a non-overlapping decomposition takes no overlap layers (got " +
+                                  std::to_string(overlap_layers) + ")");
+    const Index parts = std::min<Index>(count.resolve(inc.num_nodes), std::max<Index>(1, inc.num_nodes));
+    return Decomposition::non_overlapping(inc.num_nodes, partitioner.partition_nodes(inc, parts), parts,
+                                          dofs_per_node);
+  }
+  const Index parts = std::min<Index>(count.resolve(inc.num_nodes), std::max<Index>(1, inc.num_elements()));
+  Decomposition d = Decomposition::overlapping(inc, partitioner.partition_elements(inc, parts), parts, dofs_per_node);
+  d.grow_overlap(inc, overlap_layers);
+  return d;
+}
+
 }  // namespace dd_opt

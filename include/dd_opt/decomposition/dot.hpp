@@ -368,28 +368,27 @@ inline LbfgsOptions dot_default_options() {
 }
 
 /// Builds DOT's operator for the partitioned term `energy` (e.g. the elastic term) of
-/// `objective`: an overlapping decomposition from `partitioner`'s element partition.
+/// `objective`: an overlapping decomposition from `partitioner`'s element partition, widened by
+/// `overlap_layers` rings of elements.
 template <SecondOrderObjective P, ElementEnergy E, Partitioner Part>
 DecomposedInverse<P> make_dot_operator(const P& objective, const E& energy, const Part& partitioner,
-                                       PartCount count, DecomposedInverseOptions options = {}) {
-  const Index num_nodes = objective.num_dofs() / E::kDofsPerNode;
-  const ElementIncidence inc = incidence_of(energy, num_nodes);
-  const Index parts = std::min<Index>(count.resolve(num_nodes), std::max<Index>(1, inc.num_elements()));
-  Decomposition d = Decomposition::overlapping(inc, partitioner.partition_elements(inc, parts), parts,
-                                               E::kDofsPerNode);
-  return DecomposedInverse<P>(objective, std::move(d), options);
+                                       PartCount count, DecomposedInverseOptions options = {}, int overlap_layers = 0) {
+  const ElementIncidence inc = incidence_of(energy, objective.num_dofs() / E::kDofsPerNode);
+  return DecomposedInverse<P>(objective,
+                              partition_into_subdomains(inc, DecompositionLayout::kOverlapping, count, E::kDofsPerNode,
+                                                        overlap_layers, partitioner),
+                              options);
 }
 
 /// Block Jacobi (L-BFGS-JH): a non-overlapping decomposition from a node partition.
 template <SecondOrderObjective P, ElementEnergy E, Partitioner Part>
 DecomposedInverse<P> make_block_jacobi_operator(const P& objective, const E& energy, const Part& partitioner,
                                                 PartCount count, DecomposedInverseOptions options = {}) {
-  const Index num_nodes = objective.num_dofs() / E::kDofsPerNode;
-  const ElementIncidence inc = incidence_of(energy, num_nodes);
-  const Index parts = std::min<Index>(count.resolve(num_nodes), std::max<Index>(1, num_nodes));
-  Decomposition d =
-      Decomposition::non_overlapping(num_nodes, partitioner.partition_nodes(inc, parts), parts, E::kDofsPerNode);
-  return DecomposedInverse<P>(objective, std::move(d), options);
+  const ElementIncidence inc = incidence_of(energy, objective.num_dofs() / E::kDofsPerNode);
+  return DecomposedInverse<P>(
+      objective,
+      partition_into_subdomains(inc, DecompositionLayout::kNonOverlapping, count, E::kDofsPerNode, 0, partitioner),
+      options);
 }
 
 }  // namespace dd_opt

@@ -81,8 +81,6 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
   if (!book.start(objective, x, g, f)) return book.finish();
   strategy.begin(objective, x, g, book.summary.time);
 
-  int stalled = 0;  // consecutive iterations that changed neither f nor ‖g‖
-  constexpr int kMaxStalled = 3;
   for (int it = 1; book.running(it); ++it) {
     detail::Stopwatch iteration_time;
     IterationRecord rec;
@@ -160,17 +158,11 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
     if (dir.hessian_shift > 0.0) ++book.summary.regularized_iterations;
     if (dir.gradient_descent) ++book.summary.gradient_descent_iterations;
     rec.step_norm = base == &x ? ls.step * p.norm() : (x_new - x).norm();
-    if (f_new < f || g_new.squaredNorm() < g.squaredNorm())
-      stalled = 0;
-    else
-      ++stalled;
+    const bool stalled = book.stalled(f_new < f || g_new.squaredNorm() < g.squaredNorm());
     x.swap(x_new);
     g.swap(g_new);
     f = f_new;
-    if (!book.record(rec, f, g.norm(), iteration_time.seconds()) && stalled >= kMaxStalled)
-      book.stop(TerminationType::kStalled, "no progress in " + std::to_string(kMaxStalled) +
-                                               " iterations: the gradient target is below the rounding floor of "
-                                               "this problem");
+    if (!book.record(rec, f, g.norm(), iteration_time.seconds()) && stalled) book.stop_stalled("iterations");
     book.notify(rec, x);
   }
   // Per-iteration phase times are summed by the book; the start-up evaluation is in time.gradient.

@@ -28,8 +28,8 @@
 ///
 /// Stopping, records and summary are those of every other solver (solve_book.hpp): the same
 /// gradient test after each sweep (after `min_iterations` sweeps), the iteration cap counted in
-/// sweeps, `kStalled` after 3 sweeps that change neither E nor ‖∇E‖, the same callback. Per
-/// sweep the record holds the energy and gradient norm after the sweep, the line-search
+/// sweeps, `kStalled` after `stopping.max_stalled_iterations` sweeps in a row that change
+/// neither E nor ‖∇E‖, the function-change test, the same callback. Per sweep the record holds the energy and gradient norm after the sweep, the line-search
 /// evaluations of all its subdomains summed, `step` = the smallest accepted α of the sweep (0 if
 /// none), `step_norm` = ‖x_after − x_before‖, and `directional_derivative` = Σᵢ gᵢᵀpᵢ (each at
 /// its own point).
@@ -82,8 +82,6 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
   const Decomposition& dec = op.decomposition();
   const Index num_subdomains = dec.num_subdomains();
   Vector p = Vector::Zero(x.size());  // kept zero outside the current subdomain
-  int stalled = 0;
-  constexpr int kMaxStalled = 3;
   RefreshSchedule schedule;
   for (int it = 1; book.running(it); ++it) {
     detail::Stopwatch iteration_time;
@@ -165,18 +163,15 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
       book.fail(it, rec, iteration_time.seconds(), *failure, std::move(failure_message));
       break;
     }
-    const bool progress = f < f_before || g.squaredNorm() < g_before_sq;
-    stalled = progress ? 0 : stalled + 1;
+    const bool stalled = book.stalled(f < f_before || g.squaredNorm() < g_before_sq);
     if (!book.record(rec, f, g.norm(), iteration_time.seconds())) {
       if (accepted == 0)
         book.stop(TerminationType::kLineSearchFailed,
                   "sweep " + std::to_string(it) + " accepted no subdomain step (" + std::to_string(failed) +
                       " line searches failed, " + std::to_string(no_direction) +
                       " subdomains without a descent direction)");
-      else if (stalled >= kMaxStalled)
-        book.stop(TerminationType::kStalled, "no progress in " + std::to_string(kMaxStalled) +
-                                                 " sweeps: the gradient target is below the rounding floor of this "
-                                                 "problem");
+      else if (stalled)
+        book.stop_stalled("sweeps");
     }
     book.notify(rec, x);
   }

@@ -6,14 +6,16 @@
 ///
 /// Per iteration: the two-loop recursion around H₀⁻¹, a descent check (gᵀp < 0; otherwise the
 /// history is dropped and the direction recomputed from H₀⁻¹ alone, then −g), the shared line
-/// search, and the new pair (s, y) stored only if sᵀy > 0. The history is cleared at the start
+/// search, and the new pair (s, y) stored only if sᵀy > ε‖y‖² (`curvature_threshold`). The history is cleared at the start
 /// of every solve, and at every refresh of a lagged operator inside it (`in_solve_refresh`).
 
 #include "dd_opt/solvers/descent_loop.hpp"
 #include "dd_opt/solvers/initial_inverse_hessian.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
+#include <limits>
 
 namespace dd_opt {
 
@@ -29,12 +31,19 @@ struct LbfgsOptions : SolverOptions {
   double model_step_min = 0.1;         ///< clamp of the quadratic-model step
   double model_step_max = 1.0;
   InSolveRefresh in_solve_refresh;     ///< refreshes of a lagged operator inside the solve
+  /// ε of the curvature guard: a pair (s, y) enters the history only if sᵀy > ε‖y‖². With
+  /// sᵀy ≤ 0 the update would not be positive definite; with sᵀy barely positive (rounding
+  /// noise near the minimum) ρ = 1/sᵀy would amplify the noise into the direction. The default,
+  /// the machine epsilon, rejects only pairs whose curvature is lost to rounding.
+  double curvature_threshold = std::numeric_limits<double>::epsilon();
 
   bool validate(std::string* error) const {
     if (!SolverOptions::validate(error) || !in_solve_refresh.validate(error)) return false;
     auto fail = [&](const char* m) { if (error) *error = m; return false; };
     if (history < 0) return fail("history must be >= 0");
     if (!(model_step_min > 0.0 && model_step_min <= model_step_max)) return fail("need 0 < model_step_min <= model_step_max");
+    if (!(curvature_threshold >= 0.0 && std::isfinite(curvature_threshold)))
+      return fail("curvature_threshold must be finite and >= 0");
     return true;
   }
 };
@@ -81,7 +90,7 @@ class LbfgsDirection {
     schedule_.advance();
     const double sy = s.dot(y);
     op_.update(s, y);
-    if (options_.history == 0 || !(sy > 0.0)) return;
+    if (options_.history == 0 || !(sy > 0.0 && sy > options_.curvature_threshold * y.squaredNorm())) return;
     pairs_.push_back({s, y, 1.0 / sy});
     if (static_cast<int>(pairs_.size()) > options_.history) pairs_.pop_front();
   }

@@ -226,6 +226,19 @@ Index dofs_per_node(const MethodContext<P>& c, const ElementIncidence& inc) {
   return c.objective->num_dofs() / inc.num_nodes;
 }
 
+/// The subdomains of a decomposing method: the context's connectivity partitioned by METIS
+/// into `c.parts`, widened by `c.overlap_layers` when they overlap (refused, naming the method,
+/// for a non-overlapping layout).
+template <SecondOrderObjective P>
+Decomposition decompose(const MethodContext<P>& c, const char* method, DecompositionLayout layout) {
+  const ElementIncidence& inc = require_incidence(c, method);
+  if (layout == DecompositionLayout::kNonOverlapping && c.overlap_layers != 0)
+    throw std::invalid_argument(std::string("method \"") + method + "\": overlap_layers = " +
+                                std::to_string(c.overlap_layers) + ", but its subdomains do not overlap");
+  return partition_into_subdomains(inc, layout, c.parts, static_cast<int>(dofs_per_node(c, inc)), c.overlap_layers,
+                                   MetisPartitioner());
+}
+
 }  // namespace detail
 
 template <SecondOrderObjective P>
@@ -270,23 +283,14 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
         });
   r.add("lbfgs-jh", "L-BFGS with a block-Jacobi lagged Hessian on a METIS node partition",
         [](const MethodContext<P>& c) {
-          const ElementIncidence& inc = detail::require_incidence(c, "lbfgs-jh");
-          const Index dofs = detail::dofs_per_node(c, inc);
-          const Index parts = std::min<Index>(c.parts.resolve(inc.num_nodes), inc.num_nodes);
-          Decomposition d = Decomposition::non_overlapping(
-              inc.num_nodes, MetisPartitioner().partition_nodes(inc, parts), parts, static_cast<int>(dofs));
+          Decomposition d = detail::decompose(c, "lbfgs-jh", DecompositionLayout::kNonOverlapping);
           DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "lbfgs-jh", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
         });
   r.add("dot", "DOT: L-BFGS with an overlapping domain-decomposed lagged Hessian (METIS dual-graph partition)",
         [](const MethodContext<P>& c) {
-          const ElementIncidence& inc = detail::require_incidence(c, "dot");
-          const Index dofs = detail::dofs_per_node(c, inc);
-          const Index parts = std::min<Index>(c.parts.resolve(inc.num_nodes), std::max<Index>(1, inc.num_elements()));
-          Decomposition d = Decomposition::overlapping(inc, MetisPartitioner().partition_elements(inc, parts), parts,
-                                                       static_cast<int>(dofs));
-          d.grow_overlap(inc, c.overlap_layers);
+          Decomposition d = detail::decompose(c, "dot", DecompositionLayout::kOverlapping);
           LbfgsOptions o = dot_default_options();
           o.stopping = c.options.stopping;
           o.callback = c.options.callback;
@@ -301,12 +305,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
         "GSDD: Gauss-Seidel sweeps of block-preconditioned gradient descent over DOT's decomposition and "
         "lagged subdomain matrices",
         [](const MethodContext<P>& c) {
-          const ElementIncidence& inc = detail::require_incidence(c, "gsdd");
-          const Index dofs = detail::dofs_per_node(c, inc);
-          const Index parts = std::min<Index>(c.parts.resolve(inc.num_nodes), std::max<Index>(1, inc.num_elements()));
-          Decomposition d = Decomposition::overlapping(inc, MetisPartitioner().partition_elements(inc, parts), parts,
-                                                       static_cast<int>(dofs));
-          d.grow_overlap(inc, c.overlap_layers);
+          Decomposition d = detail::decompose(c, "gsdd", DecompositionLayout::kOverlapping);
           GsddOptions o;
           static_cast<SolverOptions&>(o) = c.options;
           o.in_solve_refresh = c.options.in_solve_refresh;

@@ -31,6 +31,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <utility>
@@ -98,6 +99,7 @@ class SolveBook {
       summary.time.gradient += sw.seconds();
     }
     summary.initial_energy = summary.final_energy = f;
+    previous_energy_ = f;
     summary.initial_gradient_norm = summary.final_gradient_norm = g.norm();
     summary.gradient_target = stopping_.target(summary.initial_gradient_norm);
     IterationRecord first;
@@ -163,9 +165,34 @@ class SolveBook {
                                                  ")");
       return true;
     }
-    if (!meets_target(rec.iteration, gradient_norm)) return false;
-    stop(TerminationType::kConverged, "gradient norm below target");
-    return true;
+    const double previous = previous_energy_;
+    previous_energy_ = f;
+    if (meets_target(rec.iteration, gradient_norm)) {
+      stop(TerminationType::kConverged, "gradient norm below target");
+      return true;
+    }
+    const double tol = stopping_.function_tolerance;
+    if (tol > 0.0 && rec.iteration >= stopping_.min_iterations && std::abs(f - previous) <= tol * std::abs(previous)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "relative energy change %.3e below function_tolerance = %.3e",
+                    previous != 0.0 ? std::abs(f - previous) / std::abs(previous) : 0.0, tol);
+      stop(TerminationType::kFunctionTolerance, buf);
+      return true;
+    }
+    return false;
+  }
+
+  /// Counts the iterations in a row that made no progress (lowered neither the energy nor the
+  /// gradient norm, as the solver judges it); true once `StoppingCriteria::max_stalled_iterations`
+  /// have come. Call once per accepted iteration, before `record`.
+  bool stalled(bool progressed) {
+    stalled_ = progressed ? 0 : stalled_ + 1;
+    return stalled_ >= stopping_.max_stalled_iterations;
+  }
+  /// Ends the solve as kStalled; `unit` names the solver's iterations ("iterations", "sweeps").
+  void stop_stalled(const std::string& unit) {
+    stop(TerminationType::kStalled, "no progress in " + std::to_string(stopping_.max_stalled_iterations) + " " + unit +
+                                        ": the gradient target is below the rounding floor of this problem");
   }
 
   /// Ends the solve in iteration `it`, which is not counted: its time and line-search
@@ -208,6 +235,8 @@ class SolveBook {
   const StoppingCriteria& stopping_;
   const IterationCallback& callback_;
   bool keep_records_;
+  double previous_energy_ = 0.0;  ///< energy of the last recorded point (function-change test)
+  int stalled_ = 0;               ///< iterations in a row without progress
   Stopwatch total_;
 };
 

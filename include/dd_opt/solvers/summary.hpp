@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+
 #include <cstdio>
 #include <string>
 #include <string_view>
@@ -17,6 +19,7 @@ enum class TerminationType {
   kMaxIterations,       ///< the iteration cap was reached first
   kLineSearchFailed,    ///< no acceptable step along a descent direction
   kStalled,             ///< steps no longer change the energy or the gradient (rounding floor)
+  kFunctionTolerance,   ///< the relative energy change fell below StoppingCriteria::function_tolerance
   kLinearSolverFailed,  ///< a factorization or solve failed
   kNonFiniteValue,      ///< the energy or gradient at the start (or an accepted point) is not finite
   kUserAbort,           ///< the callback asked to abort
@@ -30,6 +33,7 @@ inline std::string_view to_string(TerminationType t) {
     case TerminationType::kMaxIterations: return "max_iterations";
     case TerminationType::kLineSearchFailed: return "line_search_failed";
     case TerminationType::kStalled: return "stalled";
+    case TerminationType::kFunctionTolerance: return "function_tolerance";
     case TerminationType::kLinearSolverFailed: return "linear_solver_failed";
     case TerminationType::kNonFiniteValue: return "non_finite_value";
     case TerminationType::kUserAbort: return "user_abort";
@@ -97,8 +101,13 @@ struct SolverSummary {
   bool converged() const {
     return termination == TerminationType::kConverged || termination == TerminationType::kUserSuccess;
   }
-  /// Whether the returned point is usable (it is never worse than the start).
-  bool usable() const { return termination != TerminationType::kInvalidOptions; }
+  /// Whether the returned point may replace the start: the solve ran, and the point's energy is
+  /// finite and not above the starting energy (checked, not assumed: a method without a line
+  /// search, such as ADMM, can end above its start).
+  bool usable() const {
+    return termination != TerminationType::kInvalidOptions && std::isfinite(final_energy) &&
+           final_energy <= initial_energy;
+  }
 
   std::string brief_report() const {
     char buf[512];

@@ -37,10 +37,22 @@ inline double characteristic_norm_target(const CharacteristicNormInputs& in) {
   return std::sqrt(characteristic_norm_target_sq(in));
 }
 
-/// Gradient tests a solver stops on (any one met, after `min_iterations`).
+/// When a solver stops: the gradient tests (either met ends the solve as converged), the
+/// function-change test, the stall test and the iteration caps. Every solver of the library, and
+/// ADMM-PD / ADMM-DD of problems/elastodynamics, applies the gradient, function-change and
+/// iteration tests through the solve bookkeeping (solvers/solve_book.hpp), none before
+/// `min_iterations`; the stall test is the line-search solvers' and GSDD's (ADMM's iterates
+/// need not lower the energy at every iteration).
 struct StoppingCriteria {
   double gradient_tolerance = 1e-8;           ///< absolute: ‖g‖₂ ≤ this
   double relative_gradient_tolerance = 0.0;   ///< relative: ‖g‖₂ ≤ this · ‖g₀‖₂ (0 = off)
+  /// Relative energy change: an iteration with |f_k − f_{k−1}| ≤ this · |f_{k−1}| that misses
+  /// the gradient target ends the solve as `kFunctionTolerance` (not converged, the point
+  /// usable). 0 = off, the default: the gradient test alone decides convergence.
+  double function_tolerance = 0.0;
+  /// Iterations in a row that lower neither the energy nor the gradient norm before the solve
+  /// ends as `kStalled`: the gradient target is then below the rounding floor of the problem.
+  int max_stalled_iterations = 3;
   int max_iterations = 10000;
   int min_iterations = 1;                     ///< DOT runs at least one iteration per solve
 
@@ -62,6 +74,9 @@ struct StoppingCriteria {
       return fail("relative_gradient_tolerance must be in [0, 1)");
     if (gradient_tolerance == 0.0 && relative_gradient_tolerance == 0.0)
       return fail("one of gradient_tolerance and relative_gradient_tolerance must be > 0");
+    if (!(function_tolerance >= 0.0 && function_tolerance < 1.0))
+      return fail("function_tolerance must be in [0, 1)");
+    if (max_stalled_iterations < 1) return fail("max_stalled_iterations must be >= 1");
     if (max_iterations < 0) return fail("max_iterations must be >= 0");
     if (min_iterations < 0 || min_iterations > max_iterations)
       return fail("min_iterations must be in [0, max_iterations]");

@@ -385,9 +385,12 @@ class SimulationImpl final : public Simulation {
                  "ADMM-DD (the DOT authors' initial trial): consensus ADMM on DOT's decomposition, one local "
                  "projected-Newton step per subdomain and iteration",
                  [this](const MethodContext<Objective>& c) {
-                   const Index parts = std::min<Index>(c.parts.resolve(num_nodes()), std::max<Index>(1, num_elements()));
-                   Decomposition dec = Decomposition::overlapping(
-                       *c.incidence, MetisPartitioner().partition_elements(*c.incidence, parts), parts, d);
+                   // Consensus ADMM needs every element in exactly one subdomain: no widening.
+                   if (c.overlap_layers != 0)
+                     throw SceneError("method \"admm-dd\" takes no overlap layers (got " +
+                                      std::to_string(c.overlap_layers) + "): each element must be in one subdomain");
+                   Decomposition dec = partition_into_subdomains(*c.incidence, DecompositionLayout::kOverlapping,
+                                                                 c.parts, d, 0, MetisPartitioner());
                    std::vector<Eigen::VectorXd> local_masses = partial_masses(dec);
                    return make_admm_dd_method<Model, d>(*c.objective, std::move(dec), std::move(local_masses), c.options,
                                                         c.linear_solver);
