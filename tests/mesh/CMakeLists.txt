@@ -9,4 +9,5 @@ dd_opt_add_test(test_mesh
     test_vtu.cpp
     test_robustness.cpp
     test_bad_numbers.cpp
+    test_geometry.cpp
   LIBS dd_opt_mesh)

@@ -1,4 +1,5 @@
 #include "dd_opt/deform/deform.hpp"
+#include "dd_opt/mesh/geometry.hpp"
 
 
 #include <Eigen/LU>
@@ -88,14 +89,7 @@ bool DeformOptions::validate(std::string* error) const {
 }
 
 Index count_flipped(const Eigen::MatrixXd& x, const Eigen::MatrixXi& elements) {
-  const int d = static_cast<int>(x.cols());
-  Index flipped = 0;
-  for (Eigen::Index e = 0; e < elements.rows(); ++e) {
-    Eigen::MatrixXd D(d, d);
-    for (int k = 0; k < d; ++k) D.col(k) = (x.row(elements(e, k + 1)) - x.row(elements(e, 0))).transpose();
-    if (!(D.determinant() > 0.0)) ++flipped;
-  }
-  return flipped;
+  return mesh::count_inverted(x, elements);
 }
 
 DeformResult deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, const Handles& handles,

@@ -73,16 +73,12 @@ struct DeformModel {
   }
 };
 
+/// The elements `x` (node-major DOFs) inverts (mesh::count_inverted, on a view of x).
 template <int d>
 Index count_flipped_dofs(const Eigen::VectorXd& x, const Eigen::MatrixXi& elements) {
-  Index flipped = 0;
-  for (Eigen::Index e = 0; e < elements.rows(); ++e) {
-    Eigen::Matrix<double, d, d> D;
-    for (int k = 0; k < d; ++k)
-      D.col(k) = x.segment<d>(elements(e, k + 1) * d) - x.segment<d>(elements(e, 0) * d);
-    if (!(D.determinant() > 0.0)) ++flipped;
-  }
-  return flipped;
+  return mesh::count_inverted(
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, d, Eigen::RowMajor>>(x.data(), x.size() / d, d),
+      elements);
 }
 
 inline std::string fmt_g(double v) {

@@ -1,4 +1,5 @@
 #include "dd_opt/uv/disk.hpp"
+#include "dd_opt/mesh/geometry.hpp"
 
 #include <Eigen/Geometry>
 
@@ -57,8 +58,13 @@ DiskInfo check_disk(const mesh::SurfaceMesh& mesh, const std::string& name) {
   for (Index t = 0; t < m; ++t) {
     const Eigen::Vector3d p0 = mesh.vertices.row(F(t, 0)).transpose(), p1 = mesh.vertices.row(F(t, 1)).transpose(),
                           p2 = mesh.vertices.row(F(t, 2)).transpose();
-    const double area2 = (p1 - p0).cross(p2 - p0).norm();
-    if (!(area2 > 0.0) || !std::isfinite(area2))
+    // stableNorm: the squared components of the cross product over- or underflow for coordinates
+    // beyond about 1e±77, though the area itself is a normal double.
+    const double area2 = (p1 - p0).cross(p2 - p0).stableNorm();
+    if (!std::isfinite(area2))
+      fail(name, "face " + std::to_string(t + 1) + " (1-based) has an area that is not finite",
+           "coordinates whose products are doubles");
+    if (!(area2 > 0.0))
       fail(name, "face " + std::to_string(t + 1) + " (1-based) has zero area", "non-degenerate triangles");
   }
 
@@ -185,16 +191,6 @@ std::vector<Eigen::Matrix2d> rest_frames(const mesh::SurfaceMesh& mesh, std::vec
   return frames;
 }
 
-Index count_flipped(const Eigen::MatrixXi& faces, const Eigen::MatrixXd& uv) {
-  Index flipped = 0;
-  for (Eigen::Index t = 0; t < faces.rows(); ++t) {
-    const Eigen::Vector2d a = uv.row(faces(t, 0)).transpose(), b = uv.row(faces(t, 1)).transpose(),
-                          c = uv.row(faces(t, 2)).transpose();
-    const Eigen::Vector2d e1 = b - a, e2 = c - a;
-    const double det = e1.x() * e2.y() - e1.y() * e2.x();
-    if (!(det > 0.0)) ++flipped;
-  }
-  return flipped;
-}
+Index count_flipped(const Eigen::MatrixXi& faces, const Eigen::MatrixXd& uv) { return mesh::count_inverted(uv, faces); }
 
 }  // namespace dd_opt::uv

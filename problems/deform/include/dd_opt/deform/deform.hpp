@@ -122,7 +122,7 @@ struct DeformResult {
 DeformResult deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, const Handles& handles,
                     const DeformOptions& options);
 
-/// Elements with det[x₁ − x₀, …] ≤ 0 at positions `x` (n × d).
+/// Elements with det[x₁ − x₀, …] not > 0 at positions `x` (n × d): mesh::count_inverted.
 Index count_flipped(const Eigen::MatrixXd& x, const Eigen::MatrixXi& elements);
 
 /// A box [0, nx·h] × [0, ny·h] × [0, nz·h] of nx·ny·nz cubes, each split into 6 positively

@@ -43,7 +43,7 @@ DiskInfo check_disk(const mesh::SurfaceMesh& mesh, const std::string& name = "<s
 /// `areas` receives the face areas.
 std::vector<Eigen::Matrix2d> rest_frames(const mesh::SurfaceMesh& mesh, std::vector<double>& areas);
 
-/// Number of faces whose UV image has non-positive signed area (`uv` n × 2).
+/// Number of faces whose UV image has non-positive signed area (`uv` n × 2); mesh::count_inverted.
 Index count_flipped(const Eigen::MatrixXi& faces, const Eigen::MatrixXd& uv);
 
 }  // namespace dd_opt::uv
