@@ -32,8 +32,13 @@ TEST_CASE("METIS partitions are deterministic and cover every element") {
   CHECK(total == inc.num_elements());
   CHECK(d.num_interface_nodes() > 0);
   for (Index m : d.multiplicity) CHECK(m >= 1);
+  // ⌊n/B⌋ + 1 (the original DOT's rule), not ⌈n/B⌉: they differ when B divides n.
   CHECK(PartCount{0, 50}.resolve(192) == 4);
-  CHECK(PartCount{0, 64}.resolve(192) == 3);
+  CHECK(PartCount{0, 64}.resolve(192) == 4);
+  CHECK(PartCount{0, 256}.resolve(192) == 1);
+  CHECK(PartCount{0, 1024}.resolve(7476) == 8);
+  CHECK(PartCount{5, 64}.resolve(192) == 5);
+  CHECK_THROWS_AS(PartCount{}.resolve(192), std::invalid_argument);
 }
 
 TEST_CASE("every subdomain matrix is the principal submatrix of the global Hessian") {

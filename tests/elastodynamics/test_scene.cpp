@@ -234,10 +234,20 @@ TEST_CASE("tb5 `DOT -1 1024` keeps nodes per subdomain, count = n/B + 1") {
   CHECK(import_scene("tb5_ablation/horse7K_SS_DOT-1K.txt").solver.subdomain_count(7476) == 8);
   CHECK(import_scene("tb5_ablation/kingkong18K_TSS_DOT-1K.txt").solver.subdomain_count(17866) == 18);
   CHECK(import_scene("tb5_ablation/horse7K_SS_DOT-1K.txt").script.name == "stretchnsquash");
-  CHECK(subdomains_from_nodes_per_subdomain(2048, 1024) == 3);  // integer division plus one, not a ceiling
-  CHECK(subdomains_from_nodes_per_subdomain(100, 1024) == 1);
-  CHECK_THROWS_AS(subdomains_from_nodes_per_subdomain(100, 0), std::invalid_argument);
+  // One rule, PartCount::resolve: integer division plus one, not a ceiling.
+  SolverSettings per;
+  per.nodes_per_subdomain = 1024;
+  CHECK(per.part_count().parts == 0);
+  CHECK(per.part_count().nodes_per_part == 1024);
+  CHECK(per.subdomain_count(2048) == 3);
+  CHECK(per.subdomain_count(2048) == dd_opt::PartCount{0, 1024}.resolve(2048));
+  CHECK(per.subdomain_count(100) == 1);
+  SolverSettings fixed;
+  fixed.subdomains = 7;
+  CHECK(fixed.part_count().parts == 7);
+  CHECK(fixed.subdomain_count(100000) == 7);
   SolverSettings def;
+  CHECK(def.part_count().parts == kDefaultSubdomains);
   CHECK(def.subdomain_count(1000) == kDefaultSubdomains);
 }
 

@@ -49,15 +49,24 @@ ElementIncidence incidence_of(const E& energy, Index num_nodes) {
   return inc;
 }
 
-/// How many parts: a fixed count, or as many as give about `nodes_per_part` nodes each
-/// (⌈n / nodes_per_part⌉; the original's ⌊n/B⌋ + 1 differs only when B divides n).
+/// How many parts: a fixed count, or one part per `nodes_per_part` nodes. This is THE
+/// subdomain-count rule of the library and of every problem (scene files' `subdomains` /
+/// `nodes_per_subdomain`, the original DOT scripts' `timeStepper DOT -1 B`).
+///
+/// Rule: `parts` if it is > 0; else, with B = `nodes_per_part` > 0, ⌊n / B⌋ + 1 parts for n
+/// nodes — the original DOT code's integer division plus one, not a ceiling: it differs from
+/// ⌈n / B⌉ when B divides n (192 nodes, B = 64 → 4 parts; horse7K 7476 / 1024 → 8; n < B → 1).
+/// Neither set (or negative): std::invalid_argument, as is a negative node count.
 struct PartCount {
   Index parts = 0;           ///< > 0: use exactly this many
-  Index nodes_per_part = 0;  ///< > 0 (and parts == 0): derive the count from the node count
+  Index nodes_per_part = 0;  ///< > 0 (and parts == 0): ⌊num_nodes / nodes_per_part⌋ + 1 parts
 
   Index resolve(Index num_nodes) const {
     if (parts > 0) return parts;
-    if (nodes_per_part > 0) return std::max<Index>(1, (num_nodes + nodes_per_part - 1) / nodes_per_part);
+    if (nodes_per_part > 0) {
+      if (num_nodes < 0) throw std::invalid_argument("PartCount: the node count must be >= 0");
+      return num_nodes / nodes_per_part + 1;
+    }
     throw std::invalid_argument("PartCount: set parts or nodes_per_part to a positive value");
   }
 };

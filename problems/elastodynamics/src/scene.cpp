@@ -180,18 +180,13 @@ int frames_from_duration(double duration, double dt) {
   return static_cast<int>(std::floor(q));
 }
 
-int subdomains_from_nodes_per_subdomain(Index num_nodes, int nodes_per_subdomain) {
-  if (num_nodes < 1) throw std::invalid_argument("subdomains_from_nodes_per_subdomain: num_nodes must be >= 1");
-  if (nodes_per_subdomain < 1)
-    throw std::invalid_argument("subdomains_from_nodes_per_subdomain: nodes_per_subdomain must be >= 1");
-  return num_nodes / nodes_per_subdomain + 1;
+PartCount SolverSettings::part_count() const {
+  if (subdomains) return PartCount{*subdomains, 0};
+  if (nodes_per_subdomain) return PartCount{0, *nodes_per_subdomain};
+  return PartCount{kDefaultSubdomains, 0};
 }
 
-int SolverSettings::subdomain_count(Index num_nodes) const {
-  if (subdomains) return *subdomains;
-  if (nodes_per_subdomain) return subdomains_from_nodes_per_subdomain(num_nodes, *nodes_per_subdomain);
-  return kDefaultSubdomains;
-}
+int SolverSettings::subdomain_count(Index num_nodes) const { return static_cast<int>(part_count().resolve(num_nodes)); }
 
 double Tolerance::for_step(int step) const {
   if (per_step.empty()) return cn;

@@ -369,7 +369,7 @@ class SimulationImpl final : public Simulation {
     context.options.history = scene_.solver.history;
     context.options.keep_records = true;
     context.incidence = incidence_of(objective_.template term<1>(), num_nodes());
-    context.parts = PartCount{scene_.solver.subdomain_count(num_nodes()), 0};
+    context.parts = scene_.solver.part_count();
     const isotropic::LameParameters lame =
         isotropic::lame_from_young_poisson(scene_.material.young, scene_.material.poisson);
     if (scene_.solver.method == "lbfgs-pd" || scene_.solver.method == "aqp") {  // the methods on a constant matrix

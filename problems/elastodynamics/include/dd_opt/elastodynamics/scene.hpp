@@ -5,6 +5,7 @@
 /// The JSON format is documented key by key in docs/scene-format.md.
 
 #include "dd_opt/core/types.hpp"
+#include "dd_opt/decomposition/partitioner.hpp"
 
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
@@ -98,20 +99,18 @@ struct ScriptSettings {
 /// The original's default number of subdomains (a missing, 0 or 1 count becomes 4).
 inline constexpr int kDefaultSubdomains = 4;
 
-/// The original's `DOT -1 B` rule: ⌊n / B⌋ + 1 subdomains (integer division plus one, not a
-/// ceiling; horse7K 7476/1024 → 8, kingkong18K → 18, monkey18K → 18). Throws
-/// std::invalid_argument unless n ≥ 1 and B ≥ 1. (The original exits silently when this is 1;
-/// we run with one subdomain.)
-int subdomains_from_nodes_per_subdomain(Index num_nodes, int nodes_per_subdomain);
-
 struct SolverSettings {
   std::string method = "dot";                ///< one of method_names()
   std::optional<int> subdomains;             ///< explicit subdomain count (≥ 1)
-  std::optional<int> nodes_per_subdomain;    ///< alternative: ⌊n/B⌋ + 1 subdomains
+  std::optional<int> nodes_per_subdomain;    ///< alternative: PartCount's ⌊n/B⌋ + 1 subdomains
   int history = 5;                           ///< L-BFGS pairs (≥ 0)
   int max_iterations = 10000;                ///< per time step (ADMM: the script's iteration count)
-  /// The subdomain count for a mesh of n nodes: subdomains, else the nodes_per_subdomain rule,
-  /// else kDefaultSubdomains.
+  /// The decomposition's part count: PartCount{subdomains, 0}, else PartCount{0, nodes_per_subdomain}
+  /// (PartCount::resolve's rule ⌊n/B⌋ + 1, the original's `DOT -1 B`: horse7K 7476/1024 → 8,
+  /// kingkong18K → 18, monkey18K → 18; where it gives 1 the original exits silently, we run with
+  /// one subdomain), else PartCount{kDefaultSubdomains, 0}.
+  PartCount part_count() const;
+  /// part_count().resolve(num_nodes).
   int subdomain_count(Index num_nodes) const;
   bool operator==(const SolverSettings&) const = default;
 };
