@@ -2,6 +2,7 @@
 # (and, later, the time stepper). One static library.
 add_library(dd_opt_elastodynamics STATIC
   src/scene.cpp
+  src/grid_mesh.cpp
   src/dot_script.cpp
   src/animation.cpp
   src/simulation.cpp
