@@ -1,6 +1,13 @@
 // Scene description, JSON form, and the importer of the original DOT scripts.
 #include "dd_opt/elastodynamics/dot_script.hpp"
 #include "dd_opt/elastodynamics/scene.hpp"
+#include "scene_fixtures.hpp"
+
+#include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/energy/nodal_quadratic.hpp"
+#include "dd_opt/isotropic/elasticity_models.hpp"
+#include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/solvers/registry.hpp"
 
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
@@ -10,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -617,4 +625,74 @@ TEST_CASE("normalize_rest_positions: rotate, rescale to size, bbox min at the or
   Eigen::MatrixXd one(1, 3);
   one << 1, 1, 1;
   CHECK_THROWS_AS(normalize_rest_positions(one, std::nullopt, 1.0), std::invalid_argument);
+}
+
+// ---- the one method list ---------------------------------------------------------------------------
+
+namespace {
+
+/// The objective Simulation builds its registry for (simulation.cpp).
+template <class Model, int d>
+using ElastodynamicsObjective =
+    dd_opt::ElementObjective<dd_opt::NodalQuadratic<d>, dd_opt::isotropic::SimplexEnergy<Model, d>>;
+
+template <class Objective>
+std::set<std::string> generic_registry_names() {
+  const auto names = dd_opt::MethodRegistry<Objective>::with_defaults().names();
+  return {names.begin(), names.end()};
+}
+
+}  // namespace
+
+TEST_CASE("the scene's method list is the elastodynamics registry's") {
+  std::set<std::string> listed;
+  for (std::string_view n : method_names()) CHECK_MESSAGE(listed.insert(std::string(n)).second, "listed twice: " << n);
+  REQUIRE(methods().size() == method_names().size());
+  for (std::size_t i = 0; i < methods().size(); ++i) CHECK(methods()[i].name == method_names()[i]);
+  // The methods elastodynamics registers itself (simulation.cpp), on top of the library's.
+  const std::set<std::string> own = {"admm-pd", "admm-dd"};
+  std::set<std::string> expected = generic_registry_names<ElastodynamicsObjective<dd_opt::isotropic::FixedCorotational, 3>>();
+  CHECK(expected == generic_registry_names<ElastodynamicsObjective<dd_opt::isotropic::StableNeoHookean, 2>>());
+  for (const auto& n : own) CHECK_MESSAGE(expected.insert(n).second, n << " is now a generic method");
+  // A method added to the registry but not to methods() (or the reverse) fails here.
+  CHECK(listed == expected);
+  // Every listed method is created by Simulation's registry (so none is listed but unregistered).
+  for (std::string_view n : method_names()) {
+    CAPTURE(n);
+    Scene sc = test_support::grid_scene("null", std::string(n));
+    sc.mesh.grid_resolution = 20;
+    sc.time.frames = 1;
+    CHECK_NOTHROW(test_support::make_simulation(sc));
+  }
+  // Which use a decomposition.
+  std::set<std::string> dd;
+  for (const MethodInfo& m : methods())
+    if (m.uses_subdomains) dd.insert(std::string(m.name));
+  CHECK(dd == std::set<std::string>{"dot", "gsdd", "lbfgs-jh", "admm-dd"});
+  for (const MethodInfo& m : methods()) CHECK(method_uses_subdomains(m.name) == m.uses_subdomains);
+  CHECK(!method_uses_subdomains("newton"));
+  CHECK(!is_known_method("newton"));
+}
+
+TEST_CASE("an unknown method has one message, the registry's format, in scene validation and import") {
+  Scene s;
+  s.mesh.path = "x.msh";
+  s.solver.method = "newton";
+  const auto e = s.validation_errors();
+  REQUIRE(e.size() == 1);
+  CHECK(e[0] == "/solver/method: " + unknown_method_message("newton"));
+  std::string known;
+  for (std::string_view n : method_names()) known += (known.empty() ? "" : ", ") + std::string(n);
+  CHECK(unknown_method_message("newton") == "unknown method \"newton\" (known: " + known + ")");
+  // The registry's own message has the same form.
+  using Objective = ElastodynamicsObjective<dd_opt::isotropic::FixedCorotational, 3>;
+  const auto registry = dd_opt::MethodRegistry<Objective>::with_defaults();
+  CHECK_THROWS_WITH_AS(registry.create("newton", {}), doctest::Contains("unknown method \"newton\" (known: "),
+                       std::invalid_argument);
+  // Every original timeStepper maps to a listed method.
+  for (std::string_view t : dot_stepper_names()) {
+    CAPTURE(t);
+    CHECK(is_known_method(method_from_dot_stepper(t)));
+  }
+  CHECK(method_from_dot_stepper("Jacobi").empty());
 }

@@ -13,6 +13,25 @@ namespace dd_opt::elastodynamics {
 
 namespace {
 
+/// The original's `timeStepper` names and our methods (each one of methods(), scene.hpp; a test
+/// checks it). ADMMPD, not a method of the original, is its misspelt ADMM (reference §9.5).
+struct DotStepper {
+  std::string_view original;
+  std::string_view method;
+};
+constexpr DotStepper kDotSteppers[] = {
+    {"Newton", "pn"},     {"ADMM", "admm-pd"},    {"ADMMDD", "admm-dd"}, {"LBFGS", "lbfgs-pd"}, {"LBFGSH", "lbfgs-h"},
+    {"LBFGSHI", "lbfgs-hi"}, {"LBFGSJH", "lbfgs-jh"}, {"DOT", "dot"},     {"GSDD", "gsdd"},     {"ADMMPD", "admm-pd"},
+};
+
+/// The original's names for the unknown-timeStepper message (ADMMPD left out: not the original's).
+std::string dot_stepper_list() {
+  std::string out;
+  for (const DotStepper& d : kDotSteppers)
+    if (d.original != "ADMMPD") out += (out.empty() ? "" : ", ") + std::string(d.original);
+  return out;
+}
+
 struct Line {
   int number = 0;                   // 1-based
   std::vector<std::string> tokens;  // whitespace-separated
@@ -142,9 +161,8 @@ void Importer::time_stepper(const Line& l, Scene& s) {
   const std::string& name = l.tokens[1];
   const std::string_view method = method_from_dot_stepper(name);
   if (method.empty())
-    fail(l.number, "unknown timeStepper \"" + name +
-                       "\" (known: Newton, ADMM, ADMMDD, LBFGS, LBFGSH, LBFGSHI, LBFGSJH, DOT, GSDD; the original "
-                       "silently ran Newton)");
+    fail(l.number, "unknown timeStepper \"" + name + "\" (known: " + dot_stepper_list() +
+                       "; the original silently ran Newton)");
   s.solver = SolverSettings{};
   s.solver.method = std::string(method);
   const bool dd = method_uses_subdomains(method);
@@ -365,16 +383,15 @@ Scene Importer::run(std::string_view text) {
 }  // namespace
 
 std::string_view method_from_dot_stepper(std::string_view n) {
-  if (n == "DOT") return "dot";
-  if (n == "Newton") return "pn";
-  if (n == "LBFGS") return "lbfgs-pd";
-  if (n == "LBFGSH") return "lbfgs-h";
-  if (n == "LBFGSHI") return "lbfgs-hi";
-  if (n == "LBFGSJH") return "lbfgs-jh";
-  if (n == "GSDD") return "gsdd";
-  if (n == "ADMM" || n == "ADMMPD") return "admm-pd";
-  if (n == "ADMMDD") return "admm-dd";
+  for (const DotStepper& d : kDotSteppers)
+    if (d.original == n) return d.method;
   return {};
+}
+
+std::vector<std::string_view> dot_stepper_names() {
+  std::vector<std::string_view> out;
+  for (const DotStepper& d : kDotSteppers) out.push_back(d.original);
+  return out;
 }
 
 Scene import_dot_script_text(std::string_view text, std::string_view source, const std::filesystem::path& mesh_dir,

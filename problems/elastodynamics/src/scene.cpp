@@ -20,8 +20,23 @@ using nlohmann::json;
 
 namespace {
 
-constexpr std::string_view kMethods[] = {"dot",  "pn",      "lbfgs-pd", "lbfgs-h", "lbfgs-hi", "lbfgs-jh",
-                                         "gsdd", "admm-pd", "admm-dd",  "aqp",     "lbfgs"};
+/// The elastodynamics methods (scene.hpp, methods()): the one list.
+constexpr MethodInfo kMethods[] = {
+    {"dot", true},      {"pn", false},      {"lbfgs-pd", false}, {"lbfgs-h", false},
+    {"lbfgs-hi", false}, {"lbfgs-jh", true}, {"gsdd", true},      {"admm-pd", false},
+    {"admm-dd", true},  {"aqp", false},     {"lbfgs", false},
+};
+constexpr auto kMethodNames = [] {
+  std::array<std::string_view, std::size(kMethods)> names{};
+  for (std::size_t i = 0; i < names.size(); ++i) names[i] = kMethods[i].name;
+  return names;
+}();
+
+const MethodInfo* find_method(std::string_view name) {
+  for (const MethodInfo& m : kMethods)
+    if (m.name == name) return &m;
+  return nullptr;
+}
 
 /// Shortest round-trip text of a double.
 std::string num(double v) {
@@ -156,14 +171,19 @@ std::optional<SnhParametrization> parse_snh_parametrization(std::string_view s) 
   return std::nullopt;
 }
 
-std::span<const std::string_view> method_names() { return kMethods; }
+std::span<const MethodInfo> methods() { return kMethods; }
 
-bool is_known_method(std::string_view method) {
-  return std::find(std::begin(kMethods), std::end(kMethods), method) != std::end(kMethods);
-}
+std::span<const std::string_view> method_names() { return kMethodNames; }
+
+bool is_known_method(std::string_view method) { return find_method(method) != nullptr; }
 
 bool method_uses_subdomains(std::string_view method) {
-  return method == "dot" || method == "gsdd" || method == "lbfgs-jh" || method == "admm-dd";
+  const MethodInfo* m = find_method(method);
+  return m && m->uses_subdomains;
+}
+
+std::string unknown_method_message(std::string_view method) {
+  return "unknown method \"" + std::string(method) + "\" (known: " + join(method_names()) + ")";
 }
 
 // ---- small helpers --------------------------------------------------------------------------------
@@ -301,7 +321,7 @@ std::vector<std::string> Scene::validation_errors() const {
 
   // solver
   if (!is_known_method(solver.method))
-    e.push_back("/solver/method: unknown method \"" + solver.method + "\" (known: " + join(method_names()) + ")");
+    e.push_back("/solver/method: " + unknown_method_message(solver.method));
   if (solver.subdomains && solver.nodes_per_subdomain)
     e.push_back("/solver: give either subdomains or nodes_per_subdomain, not both");
   if (solver.subdomains && *solver.subdomains < 1)

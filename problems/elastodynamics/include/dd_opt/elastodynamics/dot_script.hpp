@@ -15,7 +15,10 @@ namespace dd_opt::elastodynamics {
 /// Maps an original `timeStepper` name to ours: DOT→dot, Newton→pn, LBFGS→lbfgs-pd, LBFGSH→lbfgs-h,
 /// LBFGSHI→lbfgs-hi, LBFGSJH→lbfgs-jh, GSDD→gsdd, ADMM→admm-pd, ADMMDD→admm-dd, and the misspelt
 /// ADMMPD→admm-pd (reference §9.5). Returns an empty view for an unknown name.
+/// Each maps to one of methods() (scene.hpp).
 std::string_view method_from_dot_stepper(std::string_view stepper);
+/// The `timeStepper` names method_from_dot_stepper knows (ADMMPD included).
+std::vector<std::string_view> dot_stepper_names();
 
 /// Reads an original script into a validated Scene.
 ///

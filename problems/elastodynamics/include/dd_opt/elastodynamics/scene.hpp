@@ -42,12 +42,27 @@ std::string_view to_string(SnhParametrization p);         ///< "smith" | "origin
 std::optional<MaterialModel> parse_material_model(std::string_view s);
 std::optional<SnhParametrization> parse_snh_parametrization(std::string_view s);
 
-/// Our solver method names, in the order of docs/scene-format.md:
-/// dot, pn, lbfgs-pd, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd, admm-pd, admm-dd.
+/// One solver method of elastodynamics: its registry name and whether it decomposes the mesh.
+struct MethodInfo {
+  std::string_view name;
+  bool uses_subdomains = false;  ///< dot, gsdd, lbfgs-jh, admm-dd: /solver/subdomains applies
+};
+/// THE list of elastodynamics methods, in the order of docs/scene-format.md: dot, pn, lbfgs-pd,
+/// lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd, admm-pd, admm-dd, aqp, lbfgs. It is exactly the names of
+/// the registry Simulation builds: MethodRegistry<P>::with_defaults() for the elastodynamics
+/// objective plus the two methods simulation.cpp registers (admm-pd, admm-dd); the test "the
+/// scene's method list is the elastodynamics registry's" fails when the two differ. Scene
+/// validation (and so the CLI's `simulate --method`) and the DOT-script importer use this list.
+std::span<const MethodInfo> methods();
+/// The names of methods(), in its order.
 std::span<const std::string_view> method_names();
 bool is_known_method(std::string_view method);
-/// True for the methods that use a decomposition (dot, gsdd, lbfgs-jh, admm-dd).
+/// True for the methods that use a decomposition (methods()' uses_subdomains: dot, gsdd,
+/// lbfgs-jh, admm-dd); false for an unknown name.
 bool method_uses_subdomains(std::string_view method);
+/// The one message for an unknown method, in the registry's format (MethodRegistry::create):
+/// `unknown method "NAME" (known: dot, pn, ...)`, the names of method_names().
+std::string unknown_method_message(std::string_view method);
 
 /// Where the rest shape comes from: a mesh file, or (2D only) the procedural grid.
 struct MeshSource {
