@@ -461,3 +461,209 @@ TEST_CASE("the registry's decomposing methods widen overlapping subdomains and r
     CHECK(std::string(e.what()).find("overlap_layers = 1") != std::string::npos);
   }
 }
+
+TEST_CASE("the registry's dot honours the caller's line search and initial step, and records them") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  using P = decltype(obj);
+  const auto registry = MethodRegistry<P>::with_defaults();
+  // DOT's defaults are dot_default_options(): the quadratic-model first step, Armijo 0.
+  const LbfgsOptions& defaults = registry.default_options("dot");
+  CHECK(defaults.initial_step == InitialStep::kQuadraticModel);
+  CHECK(defaults.line_search.armijo == 0.0);
+  CHECK(registry.default_options("lbfgs").initial_step == InitialStep::kUnit);
+  MethodContext<P> context;
+  context.objective = &obj;
+  context.incidence = incidence_of(net.springs, net.num_nodes());
+  context.parts = PartCount{3};
+  const auto run = [&](const LbfgsOptions& options) {
+    MethodContext<P> c = context;
+    c.options = options;
+    Vector x = net.rest_positions;
+    return registry.create("dot", c)->solve(x);
+  };
+  LbfgsOptions base = defaults;
+  base.stopping.gradient_tolerance = 1e-9;
+  const SolverSummary s_default = run(base);
+  REQUIRE(s_default.converged());
+  CHECK(s_default.options == base.to_json());
+  CHECK(s_default.options["initial_step"] == "quadratic_model");
+
+  LbfgsOptions strict = base;
+  strict.line_search.armijo = 0.4375;
+  strict.line_search.shrink = 0.125;
+  strict.model_step_min = 0.015625;
+  strict.model_step_max = 0.5;
+  strict.curvature_threshold = 1e-6;
+  const SolverSummary s_strict = run(strict);
+  INFO(s_strict.brief_report());
+  CHECK(s_strict.converged());
+  CHECK(s_strict.options["line_search"]["armijo"] == 0.4375);
+  CHECK(s_strict.options["line_search"]["shrink"] == 0.125);
+  CHECK(s_strict.options["model_step_min"] == 0.015625);
+  CHECK(s_strict.options["model_step_max"] == 0.5);
+  CHECK(s_strict.options["curvature_threshold"] == 1e-6);
+  CHECK(s_strict.options == strict.to_json());
+  // The settings matter: the solve is not the default one (it used to be, iteration for iteration).
+  CHECK((s_strict.iterations != s_default.iterations ||
+         s_strict.line_search_evaluations != s_default.line_search_evaluations));
+
+  LbfgsOptions unit = base;
+  unit.initial_step = InitialStep::kUnit;
+  const SolverSummary s_unit = run(unit);
+  CHECK(s_unit.options["initial_step"] == "unit");
+  INFO("default: " << s_default.brief_report() << ", unit step: " << s_unit.brief_report());
+  CHECK(s_unit.final_gradient_norm != s_default.final_gradient_norm);  // another path (same count on this net)
+  // The summary's JSON and full report carry them.
+  CHECK(s_strict.to_json(false)["options"]["line_search"]["armijo"] == 0.4375);
+  CHECK(s_strict.full_report().find("\"armijo\":0.4375") != std::string::npos);
+}
+
+TEST_CASE("the registry refuses a context field a method does not use, naming it") {
+  SpringNet net(6, 5);
+  auto obj = make_problem(net);
+  using P = decltype(obj);
+  const auto registry = MethodRegistry<P>::with_defaults();
+  MethodContext<P> context;
+  context.objective = &obj;
+  context.incidence = incidence_of(net.springs, net.num_nodes());
+  context.parts = PartCount{2};
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(net.rest_positions, g, H);
+  context.constant_matrix = H;
+  const auto refusal = [&](const std::string& name, const MethodContext<P>& c) -> std::string {
+    try {
+      registry.create(name, c);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // Every method takes the default context of its own defaults.
+  for (const std::string& name : registry.names()) {
+    CAPTURE(name);
+    MethodContext<P> c = context;
+    c.options = registry.default_options(name);
+    CHECK(refusal(name, c).empty());
+  }
+  {
+    MethodContext<P> c = context;
+    c.options.history = 7;
+    const std::string what = refusal("pn", c);
+    CHECK(what.find("\"pn\"") != std::string::npos);
+    CHECK(what.find("options.history (set to 7, its default 5)") != std::string::npos);
+    CHECK_FALSE(registry.uses("pn", "options.history"));
+    CHECK(registry.uses("lbfgs", "options.history"));
+    CHECK(refusal("lbfgs", c).empty());
+  }
+  {
+    MethodContext<P> c = context;
+    c.options.in_solve_refresh.interval = 4;
+    CHECK(refusal("aqp", c).find("options.in_solve_refresh") != std::string::npos);
+    CHECK(refusal("lbfgs-pd", c).find("options.in_solve_refresh") != std::string::npos);
+    CHECK(refusal("gsdd", c).empty());
+    c.options.in_solve_refresh = {};
+    c.options.initial_step = InitialStep::kQuadraticModel;
+    CHECK(refusal("gsdd", c).find("options.initial_step") != std::string::npos);
+    CHECK(refusal("lbfgs", c).find("options.initial_step") != std::string::npos);
+    CHECK(refusal("lbfgs-h", c).empty());
+    CHECK(refusal("dot", c).empty());
+  }
+  {
+    MethodContext<P> c = context;
+    c.options = registry.default_options("gsdd");
+    c.coarse_basis = Eigen::MatrixXd::Ones(obj.num_dofs(), 1);
+    CHECK(refusal("gsdd", c).find("coarse_basis") != std::string::npos);
+    CHECK(refusal("lbfgs-jh", c).find("coarse_basis") != std::string::npos);
+    c.coarse_basis.resize(0, 0);
+    c.condition_estimate = 50.0;
+    c.options = registry.default_options("dot");
+    CHECK(refusal("dot", c).find("condition_estimate (set to 50.0, its default 1000.0)") != std::string::npos);
+    c.options = registry.default_options("aqp");
+    CHECK(refusal("aqp", c).empty());
+  }
+  {
+    MethodContext<P> c = context;
+    c.fallback.enabled = true;
+    CHECK(refusal("lbfgs-hi", c).find("fallback") != std::string::npos);
+    CHECK(refusal("aqp", c).find("fallback") != std::string::npos);
+    CHECK(refusal("lbfgs-h", c).empty());
+  }
+}
+
+TEST_CASE("every solver entry point records the options it ran with") {
+  SpringNet net(6, 5);
+  auto obj = make_problem(net);
+  using P = decltype(obj);
+  int calls = 0;
+  const IterationCallback count = [&](const IterationRecord&, const Vector&) {
+    ++calls;
+    return CallbackResult::kContinue;
+  };
+  {
+    ProjectedNewtonOptions o;
+    o.stopping.gradient_tolerance = 1e-9;
+    o.line_search.max_evaluations = 33;
+    o.fallback.enabled = true;
+    o.fallback.max_shifts = 7;
+    o.callback = count;
+    Vector x = net.rest_positions;
+    const SolverSummary s = solve_projected_newton(obj, x, o);
+    CHECK(s.options == o.to_json());
+    CHECK(s.options["line_search"]["max_evaluations"] == 33);
+    CHECK(s.options["fallback"]["max_shifts"] == 7);
+    CHECK(s.options["linear_solver"] == std::string(to_string(o.linear_solver)));
+    CHECK(s.options["callback"] == true);
+    CHECK(s.options["stopping"]["gradient_tolerance"] == 1e-9);
+  }
+  {
+    LbfgsOptions o;
+    o.stopping.gradient_tolerance = 1e-9;
+    o.history = 3;
+    o.keep_records = false;
+    o.in_solve_refresh = {6, 0.25};
+    Vector x = net.rest_positions;
+    LaggedHessianInverse<P> op;
+    const SolverSummary s = solve_lbfgs(obj, x, op, o);
+    CHECK(s.options == o.to_json());
+    CHECK(s.options["history"] == 3);
+    CHECK(s.options["keep_records"] == false);
+    CHECK(s.options["callback"] == false);
+    CHECK(s.options["in_solve_refresh"]["interval"] == 6);
+    CHECK(s.options["in_solve_refresh"]["energy_drop"] == 0.25);
+    o.history = -1;  // refused options are recorded too
+    const SolverSummary bad = solve_lbfgs(obj, x, op, o);
+    CHECK(bad.termination == TerminationType::kInvalidOptions);
+    CHECK(bad.options["history"] == -1);
+  }
+  {
+    GsddOptions o;
+    o.stopping.gradient_tolerance = 1e-9;
+    o.stopping.max_iterations = 77;
+    o.in_solve_refresh.interval = 5;
+    Vector x = net.rest_positions;
+    auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{2});
+    const SolverSummary s = solve_gsdd(obj, x, op, o);
+    CHECK(s.options == o.to_json());
+    CHECK(s.options["stopping"]["max_iterations"] == 77);
+    CHECK(s.options["in_solve_refresh"]["interval"] == 5);
+  }
+  {
+    AqpOptions o;
+    o.stopping.gradient_tolerance = 1e-9;
+    o.condition_estimate = 123.0;
+    o.line_search.armijo = 1e-3;
+    Vector x = net.rest_positions;
+    Vector g;
+    SparseMatrix H;
+    obj.value_gradient_hessian(net.rest_positions, g, H);
+    FixedMatrixInverse proxy(H);
+    const SolverSummary s = solve_aqp(obj, x, proxy, o);
+    CHECK(s.options == o.to_json());
+    CHECK(s.options["condition_estimate"] == 123.0);
+    CHECK(s.options["line_search"]["armijo"] == 1e-3);
+    CHECK(s.to_json(false)["options"] == o.to_json());
+  }
+  CHECK(calls > 0);
+}

@@ -47,6 +47,27 @@ struct SolverOptions {
   bool keep_records = true;     ///< store every IterationRecord in the summary
 
   bool validate(std::string* error) const { return stopping.validate(error) && line_search.validate(error); }
+
+  /// Every field, named as in the structs (the callback as whether one is set): what a
+  /// solve records in `SolverSummary::options`.
+  nlohmann::json to_json() const {
+    return {{"stopping",
+             {{"gradient_tolerance", stopping.gradient_tolerance},
+              {"relative_gradient_tolerance", stopping.relative_gradient_tolerance},
+              {"function_tolerance", stopping.function_tolerance},
+              {"max_stalled_iterations", stopping.max_stalled_iterations},
+              {"max_iterations", stopping.max_iterations},
+              {"min_iterations", stopping.min_iterations}}},
+            {"line_search",
+             {{"armijo", line_search.armijo},
+              {"shrink", line_search.shrink},
+              {"max_evaluations", line_search.max_evaluations},
+              {"feasible_step_fraction", line_search.feasible_step_fraction},
+              {"roundoff_tolerance", line_search.roundoff_tolerance},
+              {"max_gradient_checks", line_search.max_gradient_checks}}},
+            {"callback", static_cast<bool>(callback)},
+            {"keep_records", keep_records}};
+  }
 };
 
 /// Result of a strategy's direction computation.

@@ -53,6 +53,13 @@ struct GsddOptions : SolverOptions {
   bool validate(std::string* error) const {
     return SolverOptions::validate(error) && in_solve_refresh.validate(error);
   }
+
+  /// `SolverOptions::to_json()` and the in-solve refreshes, named as here.
+  nlohmann::json to_json() const {
+    nlohmann::json j = SolverOptions::to_json();
+    j["in_solve_refresh"] = {{"interval", in_solve_refresh.interval}, {"energy_drop", in_solve_refresh.energy_drop}};
+    return j;
+  }
 };
 
 /// Minimizes `objective` from `x` (overwritten with the result) by GSDD over `op`'s
@@ -61,6 +68,7 @@ template <SecondOrderObjective P, class Backend>
 SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Backend>& op,
                          const GsddOptions& options = {}, std::string name = "GSDD") {
   detail::SolveBook book(std::move(name), options.stopping, options.callback, options.keep_records);
+  book.summary.options = options.to_json();
   if (!detail::validate_solve(options, objective, x, book.summary)) return book.summary;
   const int factorizations_before = op.factorizations();
   auto finish = [&]() {

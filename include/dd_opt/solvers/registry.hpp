@@ -23,6 +23,25 @@
 /// Problems may register their own methods on a registry (e.g. elastodynamics adds `admm-pd`,
 /// ADMM-PD of Overby et al. 2017, and `admm-dd`, consensus ADMM on DOT's decomposition, in
 /// problems/elastodynamics/src/simulation.cpp).
+///
+/// **Options: honoured or refused, never dropped.** A factory runs its method with
+/// `MethodContext::options` exactly as given: every field the method uses is taken from the
+/// context, none is replaced by a default of the factory's own. A method's defaults are
+/// therefore where a caller starts: `registry.default_options(name)` (for `dot`,
+/// `dot_default_options()`: the first trial step from the lagged Hessian's quadratic model;
+/// for every other generic method, `LbfgsOptions{}`), then the caller's own choices on top:
+///
+///     MethodContext<P> context;
+///     context.objective = &objective;
+///     context.options = registry.default_options(name);
+///     context.options.line_search.armijo = 1e-4;   // reaches the method, whatever it is
+///
+/// A context field that a method does not use (PN's `options.history`, `coarse_basis` for any
+/// method but DOT, `condition_estimate` for any method but AQP, ...; the list of each method is
+/// in `with_defaults()`, queried by `uses(name, field)`) is refused by `create`, naming the
+/// field, its value and its default, when it differs from the method's default; a caller that
+/// sets a field for several methods asks `uses` first. The summary of every solve records the
+/// options it ran with (`SolverSummary::options`).
 
 #include "dd_opt/decomposition/dot.hpp"
 #include "dd_opt/solvers/aqp.hpp"
@@ -31,6 +50,7 @@
 #include "dd_opt/solvers/lbfgs.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <memory>
@@ -61,15 +81,17 @@ class Method {
 template <SecondOrderObjective P>
 struct MethodContext {
   const P* objective = nullptr;
-  /// Options for every method: stopping test, line search, callback. L-BFGS methods use
-  /// `history` and the initial-step fields; DOT starts from `dot_default_options()` and keeps
-  /// the caller's stopping test and callback.
+  /// Options of the solve, used as given (see the file comment): start from
+  /// `MethodRegistry::default_options(name)`. Every method uses the stopping test, line search,
+  /// callback and keep_records; the L-BFGS methods `history` and `curvature_threshold`; those
+  /// with a model Hessian (lbfgs-h, lbfgs-hi, lbfgs-jh, dot) the initial-step fields; the lagged
+  /// ones (and gsdd) `in_solve_refresh`. A field a method does not use is refused when set.
   LbfgsOptions options;
   LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
   /// The fallback chain of second-order directions (solvers/fallback.hpp), off by default: PN's
   /// (regularized Newton, then gradient descent) and the lagged operators' (lbfgs-h, lbfgs-jh,
   /// dot, gsdd: shifted refactorization). lbfgs-hi's incomplete factor, lbfgs-pd's constant
-  /// matrix and AQP's proxy do not use it.
+  /// matrix, AQP's proxy and plain lbfgs do not use it (refused when enabled).
   FallbackOptions fallback;
   /// When lagged Hessians (lbfgs-h, lbfgs-hi, lbfgs-jh, dot, gsdd) are refreshed: at the start
   /// of a solve, and inside it (`options.in_solve_refresh`, which every lagged method applies).
@@ -92,15 +114,55 @@ struct MethodContext {
   double condition_estimate = AqpOptions{}.condition_estimate;
 };
 
+namespace detail {
+/// The choices of a context, as JSON: `options` (LbfgsOptions::to_json()) and the option-like
+/// context fields, each under its member's name. Keys of `MethodRegistry::uses` and of the
+/// refusals are JSON pointers into this without the leading slash ("options/history" is
+/// written "options.history").
+template <SecondOrderObjective P>
+nlohmann::json context_choices(const MethodContext<P>& c) {
+  return {{"options", c.options.to_json()},
+          {"linear_solver", std::string(dd_opt::to_string(c.linear_solver))},
+          {"fallback", fallback_to_json(c.fallback)},
+          {"refresh", c.refresh == HessianRefresh::kManual ? "manual" : "every_solve"},
+          {"overlap_layers", c.overlap_layers},
+          {"coarse_basis", {{"rows", c.coarse_basis.rows()}, {"cols", c.coarse_basis.cols()}}},
+          {"condition_estimate", c.condition_estimate}};
+}
+
+inline nlohmann::json::json_pointer choice_pointer(const std::string& field) {
+  std::string p = "/" + field;
+  for (char& ch : p)
+    if (ch == '.') ch = '/';
+  return nlohmann::json::json_pointer(p);
+}
+}  // namespace detail
+
 template <SecondOrderObjective P>
 class MethodRegistry {
  public:
   using Factory = std::function<std::unique_ptr<Method<P>>(const MethodContext<P>&)>;
 
-  void add(const std::string& name, std::string description, Factory factory) {
-    entries_[name] = {std::move(description), std::move(factory)};
+  /// Registers `name`. `defaults`: the options the method runs with unless the caller chooses
+  /// otherwise (`default_options`); `unused`: the context fields it does not use, as
+  /// "options.history", "coarse_basis", ... (see `detail::context_choices`), refused by
+  /// `create` when they differ from the defaults.
+  void add(const std::string& name, std::string description, Factory factory, LbfgsOptions defaults = {},
+           std::vector<std::string> unused = {}) {
+    for (const auto& field : unused)
+      if (!detail::context_choices(MethodContext<P>{}).contains(detail::choice_pointer(field)))
+        throw std::invalid_argument("method \"" + name + "\": unknown context field \"" + field + "\"");
+    entries_[name] = {std::move(description), std::move(factory), std::move(defaults), std::move(unused)};
   }
   bool contains(const std::string& name) const { return entries_.count(name) != 0; }
+  /// The options `name` runs with by default: where a caller's `MethodContext::options` starts.
+  /// @throws std::invalid_argument for an unknown method, naming the known ones.
+  const LbfgsOptions& default_options(const std::string& name) const { return entry(name).defaults; }
+  /// Whether `name` uses the context field `field` ("options.history", "coarse_basis", ...).
+  bool uses(const std::string& name, const std::string& field) const {
+    const auto& unused = entry(name).unused;
+    return std::find(unused.begin(), unused.end(), field) == unused.end();
+  }
   std::vector<std::string> names() const {
     std::vector<std::string> out;
     for (const auto& [name, entry] : entries_) out.push_back(name);
@@ -108,16 +170,24 @@ class MethodRegistry {
   }
   const std::string& description(const std::string& name) const { return entries_.at(name).description; }
 
-  /// @throws std::invalid_argument naming the method and the known ones.
+  /// @throws std::invalid_argument naming the method and the known ones; or naming a context
+  /// field the method does not use that is set to other than the method's default.
   std::unique_ptr<Method<P>> create(const std::string& name, const MethodContext<P>& context) const {
-    auto it = entries_.find(name);
-    if (it == entries_.end()) {
-      std::string known;
-      for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
-      throw std::invalid_argument("unknown method \"" + name + "\" (known: " + known + ")");
-    }
+    const Entry& e = entry(name);
     if (!context.objective) throw std::invalid_argument("method \"" + name + "\": no objective given");
-    return it->second.factory(context);
+    if (!e.unused.empty()) {
+      MethodContext<P> defaults;
+      defaults.options = e.defaults;
+      const nlohmann::json given = detail::context_choices(context), wanted = detail::context_choices(defaults);
+      for (const auto& field : e.unused) {
+        const auto ptr = detail::choice_pointer(field);
+        if (given.at(ptr) != wanted.at(ptr))
+          throw std::invalid_argument("method \"" + name + "\" does not use " + field + " (set to " +
+                                      given.at(ptr).dump() + ", its default " + wanted.at(ptr).dump() +
+                                      "): leave it at the default, or choose a method that uses it");
+      }
+    }
+    return e.factory(context);
   }
 
   /// The registry with every generic method of the library.
@@ -127,7 +197,18 @@ class MethodRegistry {
   struct Entry {
     std::string description;
     Factory factory;
+    LbfgsOptions defaults;
+    std::vector<std::string> unused;
   };
+  const Entry& entry(const std::string& name) const {
+    auto it = entries_.find(name);
+    if (it == entries_.end()) {
+      std::string known;
+      for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("unknown method \"" + name + "\" (known: " + known + ")");
+    }
+    return it->second;
+  }
   std::map<std::string, Entry> entries_;
 };
 
@@ -244,25 +325,39 @@ Decomposition decompose(const MethodContext<P>& c, const char* method, Decomposi
 template <SecondOrderObjective P>
 MethodRegistry<P> MethodRegistry<P>::with_defaults() {
   MethodRegistry r;
+  // What each method does not use, refused by `create` when set (see the file comment). Every
+  // method uses options.stopping, options.line_search, options.callback, options.keep_records.
+  const std::vector<std::string> initial_step = {"options.initial_step", "options.model_step_min",
+                                                 "options.model_step_max"};  // no model Hessian
+  const std::vector<std::string> not_lbfgs = {"options.history", "options.initial_step", "options.model_step_min",
+                                              "options.model_step_max", "options.curvature_threshold"};
+  auto join = [](std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+  };
   r.add("pn", "projected Newton: Hessian assembled and factorized every iteration",
-        [](const MethodContext<P>& c) { return std::make_unique<detail::NewtonMethod<P>>(c); });
+        [](const MethodContext<P>& c) { return std::make_unique<detail::NewtonMethod<P>>(c); }, {},
+        join(not_lbfgs, {"options.in_solve_refresh", "refresh", "overlap_layers", "coarse_basis", "condition_estimate"}));
   r.add("lbfgs", "L-BFGS with a scaled-identity initial inverse Hessian", [](const MethodContext<P>& c) {
     return std::make_unique<detail::LbfgsMethod<P, ScaledIdentityInverse>>("lbfgs", *c.objective,
                                                                             ScaledIdentityInverse{}, c.options);
-  });
+  }, {}, join(initial_step, {"options.in_solve_refresh", "linear_solver", "fallback", "refresh", "overlap_layers",
+                             "coarse_basis", "condition_estimate"}));
   r.add("lbfgs-h", "L-BFGS whose initial inverse Hessian is the lagged Hessian, factorized once per solve",
         [](const MethodContext<P>& c) {
-          LbfgsOptions o = c.options;
           return std::make_unique<detail::LbfgsMethod<P, LaggedHessianInverse<P>>>(
-              "lbfgs-h", *c.objective, LaggedHessianInverse<P>(c.refresh, c.linear_solver, c.fallback), o);
-        });
+              "lbfgs-h", *c.objective, LaggedHessianInverse<P>(c.refresh, c.linear_solver, c.fallback), c.options);
+        },
+        {}, {"overlap_layers", "coarse_basis", "condition_estimate"});
   r.add("lbfgs-pd", "L-BFGS whose initial inverse Hessian is a constant matrix (Liu et al. 2017: M + h^2 L)",
         [](const MethodContext<P>& c) {
           if (!c.constant_matrix) throw std::invalid_argument("method \"lbfgs-pd\" needs the problem's constant matrix");
           return std::make_unique<detail::LbfgsMethod<P, FixedMatrixInverse>>(
               "lbfgs-pd", *c.objective,
               FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver), c.options);
-        });
+        },
+        {}, join(initial_step, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis",
+                                "condition_estimate"}));
   r.add("aqp",
         "AQP (Kovalsky et al. 2016): gradient descent preconditioned by the constant matrix, with momentum",
         [](const MethodContext<P>& c) {
@@ -273,34 +368,34 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           return std::make_unique<detail::AqpMethod<P>>(
               *c.objective, FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver),
               std::move(o));
-        });
+        },
+        {}, join(not_lbfgs, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis"}));
   r.add("lbfgs-hi",
         "L-BFGS whose initial inverse Hessian is an incomplete Cholesky factor of the lagged Hessian, "
         "refactorized once per solve",
         [](const MethodContext<P>& c) {
           return std::make_unique<detail::LbfgsMethod<P, IncompleteCholeskyInverse<P>>>(
               "lbfgs-hi", *c.objective, IncompleteCholeskyInverse<P>(c.refresh), c.options);
-        });
+        },
+        {}, {"linear_solver", "fallback", "overlap_layers", "coarse_basis", "condition_estimate"});
+  // overlap_layers: refused by detail::decompose with its own message (non-overlapping layout).
   r.add("lbfgs-jh", "L-BFGS with a block-Jacobi lagged Hessian on a METIS node partition",
         [](const MethodContext<P>& c) {
           Decomposition d = detail::decompose(c, "lbfgs-jh", DecompositionLayout::kNonOverlapping);
           DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "lbfgs-jh", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
-        });
+        },
+        {}, {"coarse_basis", "condition_estimate"});
+  // DOT's defaults are dot_default_options(); the caller's options are used as given.
   r.add("dot", "DOT: L-BFGS with an overlapping domain-decomposed lagged Hessian (METIS dual-graph partition)",
         [](const MethodContext<P>& c) {
           Decomposition d = detail::decompose(c, "dot", DecompositionLayout::kOverlapping);
-          LbfgsOptions o = dot_default_options();
-          o.stopping = c.options.stopping;
-          o.callback = c.options.callback;
-          o.keep_records = c.options.keep_records;
-          o.history = c.options.history;
-          o.in_solve_refresh = c.options.in_solve_refresh;
           DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, c.coarse_basis, c.fallback};
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
-              "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), o);
-        });
+              "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
+        },
+        dot_default_options(), {"condition_estimate"});
   r.add("gsdd",
         "GSDD: Gauss-Seidel sweeps of block-preconditioned gradient descent over DOT's decomposition and "
         "lagged subdomain matrices",
@@ -312,7 +407,8 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
           return std::make_unique<detail::GsddMethod<P>>(
               *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));
-        });
+        },
+        {}, join(not_lbfgs, {"coarse_basis", "condition_estimate"}));
   return r;
 }
 

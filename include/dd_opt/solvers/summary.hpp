@@ -97,6 +97,11 @@ struct SolverSummary {
   int gradient_descent_iterations = 0;  ///< accepted iterations along −g (end of the fallback chain)
   PhaseTimes time;
   std::vector<IterationRecord> records;  ///< records[0] = start, records[k] = after iteration k
+  /// The options the solve ran with, as its solver's options struct writes them (`to_json()`
+  /// of LbfgsOptions, ProjectedNewtonOptions, GsddOptions, AqpOptions, ...: every field, named
+  /// as in the struct; a callback as whether one is set). Filled by every solver entry point,
+  /// also when the options were refused (kInvalidOptions); null only for a hand-made summary.
+  nlohmann::json options;
 
   bool converged() const {
     return termination == TerminationType::kConverged || termination == TerminationType::kUserSuccess;
@@ -133,6 +138,7 @@ struct SolverSummary {
                     regularized_iterations, gradient_descent_iterations);
       out += buf;
     }
+    if (!options.is_null()) out += "  options: " + options.dump() + "\n";
     out += "  iter        energy      |g|         step   ls\n";
     for (const auto& r : records) {
       std::snprintf(buf, sizeof buf, "  %4d  %.10e  %.3e  %.3e  %3d%s", r.iteration, r.energy, r.gradient_norm,
@@ -168,7 +174,8 @@ struct SolverSummary {
                      {"restarts", restarts},
                      {"regularized_iterations", regularized_iterations},
                      {"gradient_descent_iterations", gradient_descent_iterations},
-                     {"time_s", times(time)}};
+                     {"time_s", times(time)},
+                     {"options", options}};
     if (with_records) {
       auto& rec = j["records"] = nlohmann::json::array();
       for (const auto& r : records)

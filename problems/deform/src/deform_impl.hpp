@@ -163,9 +163,18 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   DeformResult result;
   int increment = 0;
   bool aborted = false;
+  const auto registry = MethodRegistry<Objective>::with_defaults();
+  if (!registry.contains(options.method)) {
+    std::string known;
+    for (const auto& m : registry.names()) known += (known.empty() ? "" : ", ") + m;
+    throw DeformError("unknown method \"" + options.method + "\" (known: " + known + ")");
+  }
   MethodContext<Objective> context;
   context.objective = &objective;
-  context.options.history = options.history;
+  // The method's own defaults (dot_default_options() for dot), then deform's choices; the
+  // L-BFGS history only for a method that uses one.
+  context.options = registry.default_options(options.method);
+  if (registry.uses(options.method, "options.history")) context.options.history = options.history;
   context.options.keep_records = false;
   context.options.callback = [&](const IterationRecord& rec, const Vector& x) {
     const Index flipped = count_flipped_dofs<d>(x, elements);
@@ -184,12 +193,6 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
     if (node_fixed[v]) proxy.coeffRef(v, v) = 1.0;
   context.constant_matrix = std::move(proxy);
   context.constant_matrix_components = d;
-  const auto registry = MethodRegistry<Objective>::with_defaults();
-  if (!registry.contains(options.method)) {
-    std::string known;
-    for (const auto& m : registry.names()) known += (known.empty() ? "" : ", ") + m;
-    throw DeformError("unknown method \"" + options.method + "\" (known: " + known + ")");
-  }
   auto method = registry.create(options.method, context);
 
   // Increments: see deform.hpp.

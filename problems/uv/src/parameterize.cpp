@@ -224,10 +224,15 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
 
   MethodContext<Objective> context;
   context.objective = &objective;
+  // The method's own defaults (dot_default_options() for dot), then uv's choices. A choice
+  // that only some methods use (`MethodRegistry::uses`) is made for those; the registry refuses
+  // a field set for a method that does not use it.
+  const auto uses = [&](const char* field) { return registry.uses(options.method, field); };
+  context.options = registry.default_options(options.method);
   context.options.stopping.gradient_tolerance = target;
   context.options.stopping.max_iterations = options.max_iterations;
   context.options.stopping.min_iterations = 0;
-  context.options.history = options.history;
+  if (uses("options.history")) context.options.history = options.history;
   context.options.keep_records = true;
   // A Tutte start can hold faces a million times smaller than their rest size, so the projected
   // Hessian spans 14 orders of magnitude and is only semi-definite (clamped twist modes);
@@ -235,10 +240,11 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   // matrix with its diagonal raised by a relative 1e-9 first, D^½(D^-½ H D^-½ + δI)D^½, which is
   // positive definite for any PSD H with a positive diagonal and changes Newton-type directions
   // by O(δ) only — and leaves the matrices that factorize as they are.
-  context.fallback.enabled = true;
+  if (uses("fallback")) context.fallback.enabled = true;
   // Lagged-Hessian methods refresh their matrix as the map travels from its start (the others
-  // have no lagged matrix and ignore this).
-  context.options.in_solve_refresh = {options.refresh_interval, options.refresh_energy_drop};
+  // have no lagged matrix and do not take this).
+  if (uses("options.in_solve_refresh"))
+    context.options.in_solve_refresh = {options.refresh_interval, options.refresh_energy_drop};
   Index max_flipped = 0;
   context.options.callback = [&](const IterationRecord& r, const Vector& x) {
     const Eigen::MatrixXd uv = as_uv(x);
@@ -258,7 +264,7 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   context.overlap_layers = options.overlap_layers >= 0 ? options.overlap_layers : kDefaultOverlapLayers;
   // Coarse level: motions of whole subdomains, in the start map's coordinates (centred and
   // scaled so that ZᵀHZ is well conditioned).
-  if (options.coarse_space != CoarseSpace::kNone) {
+  if (options.coarse_space != CoarseSpace::kNone && uses("coarse_basis")) {
     const Eigen::RowVector2d centre = start.uv.colwise().mean();
     const double scale = std::max(1e-300, (start.uv.rowwise() - centre).cwiseAbs().maxCoeff());
     const int columns = options.coarse_space == CoarseSpace::kAffine ? 6 : 3;
