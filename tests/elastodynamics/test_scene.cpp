@@ -112,7 +112,7 @@ TEST_CASE("every original script imports (or names its missing mesh)") {
       CHECK(s.material.model == MaterialModel::kFCR);
       CHECK(s.time.dt > 0.0);
       CHECK(s.tolerance.for_step(0) == 1e-5);
-      CHECK(s.warm_start == 2);
+      CHECK(s.warm_start == WarmStart::kPredictor);
       CHECK(s.name == entry.path().stem().string());
       if (mesh.empty()) {
         ++grids;
@@ -201,7 +201,7 @@ TEST_CASE("monkey18K_TSS_DOT imports the documented fields") {
     CHECK(s.rotation->degrees == 40.0);
     CHECK(s.size == 1.0);
     CHECK(s.gravity.enabled);
-    CHECK(s.warm_start == 2);
+    CHECK(s.warm_start == WarmStart::kPredictor);
     CHECK(s.mesh.dimension == 3);
     CHECK(fs::equivalent(s.mesh.path, tet_dir() / "monkey18K.msh"));
     CHECK(s.tolerance.cn == 1e-5);
@@ -342,7 +342,7 @@ TEST_CASE("importer: tol list spanning lines, viewer keys, defaults, warnings") 
   CHECK(s.material.poisson == 0.4);
   CHECK(s.material.density == 900.0);
   CHECK(!s.gravity.enabled);
-  CHECK(s.warm_start == 3);
+  CHECK(s.warm_start == WarmStart::kPredictorElastic);
   CHECK(s.size == 2.5);
   CHECK(s.time.dt == 0.3);
   CHECK(s.time.frames == 3);
@@ -445,7 +445,7 @@ Scene rich_scene() {
   s.time = {0.01, 1000};
   s.gravity = {false, {0.0, -1.0, 0.5}};
   s.script = {"random", 0.02, 18446744073709551615ull};
-  s.warm_start = 4;
+  s.warm_start = WarmStart::kPredictorHalfElastic;
   s.solver.method = "lbfgs-jh";
   s.solver.nodes_per_subdomain = 1024;
   s.solver.history = 7;
@@ -695,4 +695,45 @@ TEST_CASE("an unknown method has one message, the registry's format, in scene va
     CHECK(is_known_method(method_from_dot_stepper(t)));
   }
   CHECK(method_from_dot_stepper("Jacobi").empty());
+}
+
+TEST_CASE("warm starts: named in JSON (integers accepted), the original's integers onto the enum") {
+  const std::pair<const char*, WarmStart> all[] = {
+      {"previous", WarmStart::kPrevious},
+      {"explicit_euler", WarmStart::kExplicitEuler},
+      {"predictor", WarmStart::kPredictor},
+      {"predictor_elastic", WarmStart::kPredictorElastic},
+      {"predictor_half_elastic", WarmStart::kPredictorHalfElastic},
+      {"jacobi", WarmStart::kJacobi},
+  };
+  int k = 0;
+  for (const auto& [name, w] : all) {
+    CAPTURE(name);
+    CHECK(to_original(w) == k);
+    CHECK(to_string(w) == name);
+    CHECK(parse_warm_start(name) == w);
+    CHECK(warm_start_from_original(k) == w);
+    const std::string by_name = std::string(R"({"mesh": {"path": "m.msh"}, "warm_start": ")") + name + "\"}";
+    const std::string by_number = R"({"mesh": {"path": "m.msh"}, "warm_start": )" + std::to_string(k) + "}";
+    const Scene a = scene_from_json_text(by_name), b = scene_from_json_text(by_number);
+    CHECK(a.warm_start == w);
+    CHECK(b.warm_start == w);
+    CHECK(to_json(a)["warm_start"] == name);
+    CHECK(scene_from_json(to_json(a)) == a);
+    const Scene imported = import_dot_script_text("shape grid\nwarmStart " + std::to_string(k) + "\n", "w.txt", ".");
+    CHECK(imported.warm_start == w);
+    ++k;
+  }
+  CHECK(!warm_start_from_original(6));
+  CHECK(!warm_start_from_original(-1));
+  CHECK(!parse_warm_start("x_tilde"));
+  CHECK_THROWS_WITH_AS(scene_from_json_text(R"({"mesh": {"path": "m.msh"}, "warm_start": "x_tilde"})"),
+                       doctest::Contains("/warm_start"), SceneError);
+  CHECK_THROWS_WITH_AS(scene_from_json_text(R"({"mesh": {"path": "m.msh"}, "warm_start": 6})"),
+                       doctest::Contains("/warm_start"), SceneError);
+  // The former integer field's assignments still compile and mean the original's numbers.
+  Scene s;
+  s.warm_start = 0;
+  CHECK(s.warm_start == WarmStart::kPrevious);
+  CHECK(Scene{}.warm_start == WarmStart::kPredictor);
 }

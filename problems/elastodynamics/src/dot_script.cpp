@@ -261,8 +261,9 @@ Scene Importer::run(std::string_view text) {
     } else if (key == "warmStart") {
       arity(l, 1, 1);
       const long long w = integer(l, 1);
-      if (w < 0 || w > 5) fail(l.number, "warmStart must be in 0..5, got " + std::to_string(w));
-      s.warm_start = static_cast<int>(w);
+      const auto warm = warm_start_from_original(w);  // the original's integers, onto WarmStart
+      if (!warm) fail(l.number, "warmStart must be in 0..5, got " + std::to_string(w));
+      s.warm_start = *warm;
     } else if (key == "resolution") {
       arity(l, 1, 1);
       const long long r = integer(l, 1);

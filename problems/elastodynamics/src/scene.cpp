@@ -171,6 +171,27 @@ std::optional<SnhParametrization> parse_snh_parametrization(std::string_view s) 
   return std::nullopt;
 }
 
+namespace {
+constexpr std::string_view kWarmStartNames[] = {"previous", "explicit_euler", "predictor", "predictor_elastic",
+                                                "predictor_half_elastic", "jacobi"};
+}  // namespace
+
+std::string_view to_string(WarmStart w) {
+  const int i = to_original(w);
+  return i >= 0 && i < 6 ? kWarmStartNames[i] : std::string_view("invalid");
+}
+
+std::optional<WarmStart> parse_warm_start(std::string_view s) {
+  for (int i = 0; i < 6; ++i)
+    if (kWarmStartNames[i] == s) return static_cast<WarmStart>(i);
+  return std::nullopt;
+}
+
+std::optional<WarmStart> warm_start_from_original(long long value) {
+  if (value < 0 || value > 5) return std::nullopt;
+  return static_cast<WarmStart>(value);
+}
+
 std::span<const MethodInfo> methods() { return kMethods; }
 
 std::span<const std::string_view> method_names() { return kMethodNames; }
@@ -316,8 +337,9 @@ std::vector<std::string> Scene::validation_errors() const {
   if (!finite(script.handle_ratio) || !(script.handle_ratio > 0.0 && script.handle_ratio < 0.5))
     e.push_back("/script/handle_ratio must be in (0, 0.5), got " + num(script.handle_ratio));
 
-  if (warm_start < 0 || warm_start > 5)
-    e.push_back("/warm_start must be in 0..5, got " + std::to_string(warm_start));
+  if (!warm_start.valid())
+    e.push_back("/warm_start must be one of previous, explicit_euler, predictor, predictor_elastic, "
+                "predictor_half_elastic, jacobi (or 0..5), got " + std::to_string(to_original(warm_start)));
 
   // solver
   if (!is_known_method(solver.method))
@@ -452,7 +474,18 @@ Scene scene_from_json(const json& doc, std::string_view source, const std::files
     r.opt(j, p, "seed", [&](const json& k, const std::string& q) { s.script.seed = r.uint64(k, q); });
   });
 
-  r.opt(doc, root, "warm_start", [&](const json& j, const std::string& p) { s.warm_start = r.int32(j, p); });
+  r.opt(doc, root, "warm_start", [&](const json& j, const std::string& p) {
+    if (j.is_string()) {
+      const auto w = parse_warm_start(j.get<std::string>());
+      if (!w)
+        r.fail("\"" + p + "\" must be one of previous, explicit_euler, predictor, predictor_elastic, "
+               "predictor_half_elastic, jacobi (or 0..5), got \"" + j.get<std::string>() + "\"");
+      s.warm_start = *w;
+      return;
+    }
+    if (!j.is_number()) r.type_error(j, p, "a warm-start name or an integer 0..5");
+    s.warm_start = r.int32(j, p);  // the original's numbering; validation checks 0..5
+  });
 
   r.opt(doc, root, "solver", [&](const json& j, const std::string& p) {
     r.object(j, p, {"method", "subdomains", "nodes_per_subdomain", "history", "max_iterations"});
@@ -531,7 +564,8 @@ json to_json(const Scene& s) {
   j["time"] = {{"dt", s.time.dt}, {"frames", s.time.frames}};
   j["gravity"] = {{"enabled", s.gravity.enabled}, {"vector", s.gravity.vector}};
   j["script"] = {{"name", s.script.name}, {"handle_ratio", s.script.handle_ratio}, {"seed", s.script.seed}};
-  j["warm_start"] = s.warm_start;
+  if (s.warm_start.valid()) j["warm_start"] = to_string(s.warm_start.get());
+  else j["warm_start"] = to_original(s.warm_start);
   json solver = {{"method", s.solver.method}, {"history", s.solver.history}, {"max_iterations", s.solver.max_iterations}};
   if (s.solver.subdomains) solver["subdomains"] = *s.solver.subdomains;
   if (s.solver.nodes_per_subdomain) solver["nodes_per_subdomain"] = *s.solver.nodes_per_subdomain;

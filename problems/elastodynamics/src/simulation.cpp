@@ -160,7 +160,7 @@ class SimulationImpl final : public Simulation {
     stopping.min_iterations = 1;
     method_->set_stopping(stopping);
     summary_ = method_->solve(x_);
-    // Velocities and the elastic displacement for warm starts 3 and 4.
+    // Velocities and the elastic displacement for WarmStart::kPredictorElastic / kPredictorHalfElastic.
     v_ = (x_ - x_n) / h_;
     dx_elastic_ = x_ - x_tilde;
     ++frame_;
@@ -310,14 +310,14 @@ class SimulationImpl final : public Simulation {
   void warm_start(const Eigen::VectorXd& x_n, const Eigen::VectorXd& x_tilde) {
     const auto& fixed = objective_.fixed_dofs();
     Eigen::VectorXd delta = Eigen::VectorXd::Zero(x_.size());
-    // ADMM-PD always starts from x̃ (warm start 2), as in the original (reference §4).
-    switch (scene_.solver.method == "admm-pd" ? 2 : scene_.warm_start) {
-      case 0: break;
-      case 1: delta = h_ * v_; break;
-      case 2: delta = x_tilde - x_n; break;
-      case 3: delta = x_tilde - x_n + dx_elastic_; break;
-      case 4: delta = x_tilde - x_n + 0.5 * dx_elastic_; break;
-      case 5: {  // one Jacobi step on the projected Hessian's diagonal at xⁿ (handles moved)
+    // ADMM-PD always starts from x̃ (WarmStart::kPredictor), as in the original (reference §4).
+    switch (scene_.solver.method == "admm-pd" ? WarmStart::kPredictor : scene_.warm_start.get()) {
+      case WarmStart::kPrevious: break;
+      case WarmStart::kExplicitEuler: delta = h_ * v_; break;
+      case WarmStart::kPredictor: delta = x_tilde - x_n; break;
+      case WarmStart::kPredictorElastic: delta = x_tilde - x_n + dx_elastic_; break;
+      case WarmStart::kPredictorHalfElastic: delta = x_tilde - x_n + 0.5 * dx_elastic_; break;
+      case WarmStart::kJacobi: {  // one Jacobi step on the projected Hessian's diagonal at xⁿ (handles moved)
         Eigen::VectorXd x0 = x_, g;
         for (Eigen::Index i = 0; i < x_.size(); ++i)
           if (!fixed[i]) x0[i] = x_n[i];
@@ -327,7 +327,7 @@ class SimulationImpl final : public Simulation {
         for (Eigen::Index i = 0; i < x_.size(); ++i) delta[i] = diag[i] > 0.0 ? -g[i] / diag[i] : 0.0;
         break;
       }
-      default: throw std::invalid_argument("warm_start must be 0..5");
+      default: throw std::invalid_argument("warm_start must be a WarmStart (0..5)");
     }
     for (Eigen::Index i = 0; i < x_.size(); ++i)
       if (!fixed[i]) x_[i] = x_n[i] + delta[i];
@@ -366,6 +366,8 @@ class SimulationImpl final : public Simulation {
     auto registry = MethodRegistry<Objective>::with_defaults();
     MethodContext<Objective> context;
     context.objective = &objective_;
+    context.options.history = scene_.solver.history;
+    context.options.keep_records = true;
     context.incidence = incidence_of(objective_.template term<1>(), num_nodes());
     context.parts = scene_.solver.part_count();
     const isotropic::LameParameters lame =
@@ -396,11 +398,6 @@ class SimulationImpl final : public Simulation {
     if (!registry.contains(scene_.solver.method))
       throw SceneError("method \"" + scene_.solver.method + "\" is not available for elastodynamics (available: " +
                        join(registry.names()) + ")");
-    // The method's own defaults (dot_default_options() for dot), then the scene's choices;
-    // the scene's L-BFGS history only for a method that uses one.
-    context.options = registry.default_options(scene_.solver.method);
-    if (registry.uses(scene_.solver.method, "options.history")) context.options.history = scene_.solver.history;
-    context.options.keep_records = true;
     method_ = registry.create(scene_.solver.method, context);
   }
 
