@@ -271,6 +271,8 @@ TEST_CASE("the registry offers lbfgs-hi and gsdd, which reach the PN minimum") {
   context.parts = PartCount{3};
   for (const char* name : {"lbfgs-hi", "gsdd"}) {
     CAPTURE(name);
+    context.options = registry.default_options(name);  // each method from its own defaults
+    context.options.stopping.gradient_tolerance = 1e-9;
     auto method = registry.create(name, context);
     CHECK(method->name() == name);
     Vector x = net.rest_positions;
@@ -301,6 +303,8 @@ TEST_CASE("the registry offers lbfgs-hi and gsdd, which reach the PN minimum") {
   std::string line;
   for (const std::string& name : names) {
     Vector x = net.rest_positions;
+    context.options = registry.default_options(name);
+    context.options.stopping.gradient_tolerance = 1e-9;
     const SolverSummary s = registry.create(name, context)->solve(x);
     CHECK(s.converged());
     line += " " + name + " " + std::to_string(s.iterations) + " (" + std::to_string(s.line_search_evaluations) + ")";

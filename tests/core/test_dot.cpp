@@ -295,7 +295,10 @@ TEST_CASE("the method registry builds every generic method, and they agree") {
   Vector reference;
   for (const std::string& name : registry.names()) {
     CAPTURE(name);
-    auto method = registry.create(name, context);
+    MethodContext<P> c = context;  // each method from its own defaults (dot's: dot_default_options())
+    c.options = registry.default_options(name);
+    c.options.stopping = context.options.stopping;
+    auto method = registry.create(name, c);
     CHECK(method->name() == name);
     Vector x = net.rest_positions;
     const SolverSummary s = method->solve(x);

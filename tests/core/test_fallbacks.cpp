@@ -306,6 +306,9 @@ TEST_CASE("the registry's methods take the fallback from the context") {
   const auto registry = MethodRegistry<WellObjective>::with_defaults();
   for (const char* name : {"pn", "lbfgs-h", "dot", "lbfgs-jh"}) {
     CAPTURE(name);
+    context.options = registry.default_options(name);  // each method from its own defaults
+    context.options.stopping.gradient_tolerance = 1e-8;
+    context.options.stopping.max_iterations = 2000;
     context.fallback.enabled = false;
     Vector x = net.rest_positions;
     CHECK(registry.create(name, context)->solve(x).termination == TerminationType::kLinearSolverFailed);

@@ -41,6 +41,8 @@ void check_every_method(const Problem& obj, const SpringNet& net, const Vector& 
   for (const std::string& name : registry.names()) {
     CAPTURE(name);
     Vector x = x0;
+    context.options = registry.default_options(name);  // each method from its own defaults
+    context.options.stopping = stopping;
     const SolverSummary s = registry.create(name, context)->solve(x);
     INFO(s.brief_report());
     CHECK(s.termination == TerminationType::kNonFiniteValue);
