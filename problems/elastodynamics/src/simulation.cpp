@@ -366,8 +366,6 @@ class SimulationImpl final : public Simulation {
     auto registry = MethodRegistry<Objective>::with_defaults();
     MethodContext<Objective> context;
     context.objective = &objective_;
-    context.options.history = scene_.solver.history;
-    context.options.keep_records = true;
     context.incidence = incidence_of(objective_.template term<1>(), num_nodes());
     context.parts = scene_.solver.part_count();
     const isotropic::LameParameters lame =
@@ -398,6 +396,11 @@ class SimulationImpl final : public Simulation {
     if (!registry.contains(scene_.solver.method))
       throw SceneError("method \"" + scene_.solver.method + "\" is not available for elastodynamics (available: " +
                        join(registry.names()) + ")");
+    // The method's own defaults (dot_default_options() for dot), then the scene's choices;
+    // the scene's L-BFGS history only for a method that uses one.
+    context.options = registry.default_options(scene_.solver.method);
+    if (registry.uses(scene_.solver.method, "options.history")) context.options.history = scene_.solver.history;
+    context.options.keep_records = true;
     method_ = registry.create(scene_.solver.method, context);
   }
 
