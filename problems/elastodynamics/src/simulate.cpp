@@ -138,6 +138,8 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
   const fs::path csv_path = dir / "iterations.csv";
   std::string csv = "frame,iteration,energy,grad_norm,step,line_search_evaluations,time_s\n";
   OutputWriter writer(scene, dir);
+  // The options the method's solves ran with (SolverSummary::options; the same every frame).
+  nlohmann::json solver_options;
 
   if (options.resume && fs::exists(checkpoint)) {
     sim->load_checkpoint(checkpoint);
@@ -147,6 +149,7 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
       const nlohmann::json old = nlohmann::json::parse(in);
       for (const auto& f : old.at("frames"))
         if (f.at("frame").get<int>() <= sim->frame()) result.frames.push_back(frame_from_json(f));
+      if (old.contains("solver_options")) solver_options = old["solver_options"];
     }
     std::ifstream csv_in(csv_path);
     std::string line;
@@ -187,6 +190,7 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
                       {"total_time_s", total},
                       {"mean_time_per_frame_s", total / n},
                       {"mean_iterations_per_frame", static_cast<double>(iterations) / n}};
+    if (!solver_options.is_null()) result.summary["solver_options"] = solver_options;
     mesh::write_file_atomic(dir / "summary.json", result.summary.dump(2) + "\n");
   };
 
@@ -200,6 +204,7 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
                                sim->last_summary().message + "); the outputs in " + dir.string() +
                                " are those of frame " + std::to_string(rec.frame - 1));
     result.frames.push_back(rec);
+    if (!sim->last_summary().options.is_null()) solver_options = sim->last_summary().options;
     std::ostringstream rows;
     rows.precision(17);
     for (const IterationRecord& it : sim->last_summary().records)
