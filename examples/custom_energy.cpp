@@ -3,7 +3,7 @@
 // area of the lifted triangle, A·√(1 + |∇u|²). The boundary heights are pinned to a saddle and
 // a weak per-node pull ½·w·u² (an elastic foundation) is added with dd_opt's NodalQuadratic.
 #include "dd_opt/assembly/element_objective.hpp"
-#include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/initial_inverse/decomposed_inverse.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"

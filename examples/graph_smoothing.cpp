@@ -3,7 +3,7 @@
 // smooths small differences and lets large ones (the signal's jump) stand. ρ is not convex; the
 // projected element Hessians let projected Newton run on it all the same. Plain L-BFGS too.
 #include "dd_opt/assembly/element_objective.hpp"
-#include "dd_opt/energy/auto_element_energy.hpp"
+#include "dd_opt/diff/auto_element_energy.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 

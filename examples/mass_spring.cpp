@@ -4,7 +4,7 @@
 // spring's Hessian is indefinite), so projected Newton runs on it as it is.
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
-#include "dd_opt/energy/auto_element_energy.hpp"
+#include "dd_opt/diff/auto_element_energy.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 
 #include <array>

@@ -2,8 +2,9 @@
 // sheared, solved with DOT on four METIS subdomains and with projected Newton. Its variables are
 // u = vec(F), F = D_s D_m⁻¹ (a linear map of the vertices): 4 per triangle instead of 6 DOFs.
 #include "dd_opt/assembly/element_objective.hpp"
-#include "dd_opt/decomposition/dot.hpp"
-#include "dd_opt/energy/auto_element_energy.hpp"
+#include "dd_opt/initial_inverse/decomposed_inverse.hpp"
+#include "dd_opt/solvers/lbfgs.hpp"
+#include "dd_opt/diff/auto_element_energy.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 
 #include <array>

@@ -45,6 +45,7 @@ if(DD_OPT_BUILD_APPS)
   add_subdirectory(uv)
 endif()
 add_subdirectory(consumer)
+add_subdirectory(structure)
 if(DD_OPT_WITH_CERES_TESTS AND DD_OPT_BUILD_APPS)  # the Ceres checks use problems/ libraries
   add_subdirectory(ceres)
 endif()

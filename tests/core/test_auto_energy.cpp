@@ -1,10 +1,10 @@
-// Automatic element derivatives (diff/dual.hpp, energy/auto_element_energy.hpp) and the PSD
+// Automatic element derivatives (diff/dual.hpp, diff/auto_element_energy.hpp) and the PSD
 // projection of small dense matrices (diff/psd_projection.hpp).
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/diff/dual.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
 #include "dd_opt/diff/psd_projection.hpp"
-#include "dd_opt/energy/auto_element_energy.hpp"
+#include "dd_opt/diff/auto_element_energy.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 #include "spring_net.hpp"
 

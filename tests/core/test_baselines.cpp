@@ -4,7 +4,7 @@
 
 #include "dd_opt/solvers/aqp.hpp"
 #include "dd_opt/solvers/gsdd.hpp"
-#include "dd_opt/solvers/incomplete_cholesky_inverse.hpp"
+#include "dd_opt/initial_inverse/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 #include "dd_opt/solvers/registry.hpp"
 #include "dense_operator.hpp"

@@ -2,8 +2,9 @@
 
 #include <algorithm>
 
-#include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/initial_inverse/decomposed_inverse.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
+#include "dd_opt/solvers/lbfgs.hpp"
 #include "dense_operator.hpp"
 #include "spring_net.hpp"
 

@@ -1,9 +1,9 @@
-// The fallback chain of PN and of the lagged operators (solvers/fallback.hpp) on a non-convex
+// The fallback chain of PN and of the lagged operators (linear/shifted_factorization.hpp) on a non-convex
 // energy whose exact Hessian is indefinite at the start, and its absence when it is off.
 
 #include <doctest/doctest.h>
 
-#include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/initial_inverse/decomposed_inverse.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 #include "dd_opt/solvers/registry.hpp"

@@ -97,7 +97,7 @@ TEST_CASE("SolveBook: the start, the gradient test and the callback refuse non-f
   Vector g;
   double f;
   {  // an iteration whose gradient norm overflows ends the solve; the old test inf <= target was false
-    detail::SolveBook book("test", stopping, none, true);
+    SolveBook book("test", stopping, none, true);
     CHECK(book.start(Scaled{1.0}, Vector::Constant(4, 1e-200), g, f));
     IterationRecord rec;
     rec.iteration = 1;
@@ -107,7 +107,7 @@ TEST_CASE("SolveBook: the start, the gradient test and the callback refuse non-f
     CHECK_FALSE(book.summary.converged());
   }
   {
-    detail::SolveBook book("test", stopping, none, true);
+    SolveBook book("test", stopping, none, true);
     CHECK(book.start(Scaled{1.0}, Vector::Constant(4, 1.0), g, f));
     IterationRecord rec;
     rec.iteration = 2;
@@ -116,7 +116,7 @@ TEST_CASE("SolveBook: the start, the gradient test and the callback refuse non-f
     CHECK(book.summary.message == "the energy after iteration 2 is not finite (nan)");
   }
   {  // a start gradient whose entries are finite but whose norm overflows
-    detail::SolveBook book("test", stopping, none, true);
+    SolveBook book("test", stopping, none, true);
     Vector x = Vector::Constant(4, 1e308);
     struct Flat {  // energy 0, gradient x
       Index num_dofs() const { return 4; }
@@ -132,7 +132,7 @@ TEST_CASE("SolveBook: the start, the gradient test and the callback refuse non-f
   }
   {  // the callback cannot turn a non-finite end into a success
     IterationCallback success = [](const IterationRecord&, const Vector&) { return CallbackResult::kStopSuccess; };
-    detail::SolveBook book("test", stopping, success, true);
+    SolveBook book("test", stopping, success, true);
     const Vector x = Vector::Constant(4, 1.0);
     CHECK(book.start(Scaled{1.0}, x, g, f));
     IterationRecord rec;

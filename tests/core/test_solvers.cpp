@@ -134,8 +134,8 @@ TEST_CASE("the callback can stop a solve, and invalid options are reported") {
 TEST_CASE("characteristic-norm target follows the reference formula") {
   CharacteristicNormInputs in;
   in.tolerance = 1e-5;
-  in.tangent_frobenius_sq = 9.0;
-  in.l_norm_sq = 4.0;
+  in.stiffness_scale_sq = 9.0;
+  in.geometry_scale_sq = 4.0;
   in.num_nodes = 10;
   in.num_fixed_nodes = 1;
   in.time_step = 0.5;

@@ -4,7 +4,7 @@
 // symmetric positive definite on the free DOFs.
 #include <doctest/doctest.h>
 
-#include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/initial_inverse/decomposed_inverse.hpp"
 #include "dd_opt/elastodynamics/admm_pd.hpp"
 #include "dd_opt/elastodynamics/simulate.hpp"
 

@@ -14,8 +14,7 @@
 /// (reference §3.2), obtained without evaluating any element twice.
 
 #include "dd_opt/decomposition/partitioner.hpp"
-
-#include <tbb/parallel_for.h>
+#include "dd_opt/parallel/shared_memory_backend.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -89,7 +88,9 @@ struct Decomposition {
   /// the outermost ring, normalized over the subdomains holding it. Each subdomain solve sees the rest of the mesh as clamped at its outer
   /// boundary; the decaying weight keeps that artificial clamp out of the merged direction,
   /// where a kink would otherwise limit the step (e.g. by the non-inverting step bound).
-  void grow_overlap(const ElementIncidence& inc, int layers) {
+  /// The subdomains grow concurrently on `backend`.
+  template <SubdomainBackend Backend = SharedMemoryBackend>
+  void grow_overlap(const ElementIncidence& inc, int layers, const Backend& backend = {}) {
     if (layers < 0) throw std::invalid_argument("Decomposition: overlap layers must be >= 0");
     if (layers == 0) return;
     if (inc.num_nodes != num_nodes) throw std::invalid_argument("Decomposition: incidence does not match the nodes");
@@ -104,7 +105,7 @@ struct Decomposition {
         for (Index k = inc.offsets[e]; k < inc.offsets[e + 1]; ++k) adjacent[fill[inc.nodes[k]]++] = e;
     }
     std::vector<std::vector<Index>> ring(subdomains.size());  // per subdomain, per node (in order)
-    tbb::parallel_for(Index(0), num_subdomains(), [&](Index s) {
+    backend.for_each_subdomain(num_subdomains(), [&](Index s) {
       std::vector<Index>& nodes = subdomains[s].nodes;
       std::vector<Index>& rings = ring[s];
       std::vector<char> in(num_nodes, 0), element_seen(inc.num_elements(), 0);
@@ -199,13 +200,15 @@ struct Decomposition {
 class SubdomainMatrices {
  public:
   SubdomainMatrices() = default;
-  /// Precomputes each subdomain's pattern and gather map from the global `pattern`.
-  SubdomainMatrices(const SparseMatrix& pattern, const Decomposition& decomposition) {
+  /// Precomputes each subdomain's pattern and gather map from the global `pattern`, the
+  /// subdomains concurrently on `backend`.
+  template <SubdomainBackend Backend = SharedMemoryBackend>
+  SubdomainMatrices(const SparseMatrix& pattern, const Decomposition& decomposition, const Backend& backend = {}) {
     const Index n = static_cast<Index>(pattern.rows());
     const Index ns = decomposition.num_subdomains();
     matrices_.resize(ns);
     gather_.resize(ns);
-    tbb::parallel_for(Index(0), ns, [&](Index s) {
+    backend.for_each_subdomain(ns, [&](Index s) {
       const std::vector<Index>& dofs = decomposition.subdomains[s].dofs;
       std::vector<Index> local(n, -1);  // global DOF -> local DOF
       for (size_t k = 0; k < dofs.size(); ++k) local[dofs[k]] = static_cast<Index>(k);
@@ -240,8 +243,9 @@ class SubdomainMatrices {
     const std::vector<Index>& map = gather_[s];
     for (size_t k = 0; k < map.size(); ++k) local[k] = values[map[k]];
   }
-  void gather_all(const SparseMatrix& global) {
-    tbb::parallel_for(Index(0), num_subdomains(), [&](Index s) { gather(global, s); });
+  template <SubdomainBackend Backend = SharedMemoryBackend>
+  void gather_all(const SparseMatrix& global, const Backend& backend = {}) {
+    backend.for_each_subdomain(num_subdomains(), [&](Index s) { gather(global, s); });
   }
 
   Index num_subdomains() const { return static_cast<Index>(matrices_.size()); }
@@ -266,9 +270,10 @@ enum class DecompositionLayout {
 /// one part per element (overlapping) or per node (non-overlapping). An overlapping
 /// decomposition is then widened by `overlap_layers` rings of elements
 /// (`Decomposition::grow_overlap`); a non-overlapping one refuses `overlap_layers` > 0.
-template <Partitioner Part>
+template <Partitioner Part, SubdomainBackend Backend = SharedMemoryBackend>
 Decomposition partition_into_subdomains(const ElementIncidence& inc, DecompositionLayout layout, PartCount count,
-                                        int dofs_per_node, int overlap_layers, const Part& partitioner) {
+                                        int dofs_per_node, int overlap_layers, const Part& partitioner,
+                                        const Backend& backend = {}) {
   if (layout == DecompositionLayout::kNonOverlapping) {
     if (overlap_layers != 0)
       throw std::invalid_argument("a non-overlapping decomposition takes no overlap layers (got " +
@@ -279,7 +284,7 @@ Decomposition partition_into_subdomains(const ElementIncidence& inc, Decompositi
   }
   const Index parts = std::min<Index>(count.resolve(inc.num_nodes), std::max<Index>(1, inc.num_elements()));
   Decomposition d = Decomposition::overlapping(inc, partitioner.partition_elements(inc, parts), parts, dofs_per_node);
-  d.grow_overlap(inc, overlap_layers);
+  d.grow_overlap(inc, overlap_layers, backend);
   return d;
 }
 

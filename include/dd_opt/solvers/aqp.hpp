@@ -25,7 +25,7 @@
 /// With κ = 1 (θ = 0) AQP is proxy-preconditioned (Sobolev) gradient descent.
 
 #include "dd_opt/solvers/descent_loop.hpp"
-#include "dd_opt/solvers/initial_inverse_hessian.hpp"
+#include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -119,7 +119,7 @@ SolverSummary solve_aqp(const P& objective, Vector& x, Op& op, const AqpOptions&
   SolverSummary summary;
   summary.solver = name;
   summary.options = options.to_json();
-  if (!detail::validate_solve(options, objective, x, summary)) return summary;
+  if (!validate_solve(options, objective, x, summary)) return summary;
   const int factorizations_before = op.factorizations();
   detail::AqpDirection<P, Op> strategy(op, options);
   summary = run_descent_loop(objective, x, strategy, options, std::move(name));

@@ -5,15 +5,7 @@
 /// it, record, call back. Solvers differ only in their strategy, so stopping, line search,
 /// records, timings and failure handling are the same for all of them — comparisons are fair.
 ///
-/// A direction strategy `S` provides:
-///
-///     void begin(const P& objective, const Vector& x, const Vector& g, PhaseTimes& t);
-///     DirectionStatus direction(const P& objective, const Vector& x, double f, const Vector& g,
-///                               Vector& p, PhaseTimes& t);      // fills p and p's initial step
-///     void accepted(const Vector& s, const Vector& y);            // s = x⁺ − x, y = g⁺ − g
-///     bool restart();   // drop any history; true if a fresh direction may differ (retry)
-///
-/// and optionally, for accelerated (momentum) methods such as AQP:
+/// A direction strategy models `DirectionStrategy` (below) and optionally, for accelerated (momentum) methods such as AQP:
 ///
 ///     bool extrapolate(const P& objective, const Vector& x, Vector& y, PhaseTimes& t);
 ///
@@ -76,11 +68,45 @@ struct DirectionStatus {
   TerminationType failure = TerminationType::kLinearSolverFailed;  ///< meaningful when !ok
   std::string message;
   double initial_step = 1.0;  ///< line search start step for this direction
-  /// How the direction was obtained (solvers/fallback.hpp), copied into the iteration's record:
+  /// How the direction was obtained (linear/shifted_factorization.hpp), copied into the iteration's record:
   /// the relative diagonal shift of its matrix (0: none), and whether it is the fallback −g.
   double hessian_shift = 0.0;
   bool gradient_descent = false;
 };
+
+/// A direction strategy for objectives of type `P`, what `run_descent_loop` asks for a direction:
+///
+///     void begin(const P& objective, const Vector& x, const Vector& g, PhaseTimes& t);
+///         at the start point of a solve (a lagged operator refreshes here)
+///     DirectionStatus direction(const P& objective, const Vector& x, double f, const Vector& g,
+///                               Vector& p, PhaseTimes& t);
+///         fills p (a descent direction, gᵀp < 0) and the line search's first step; !ok ends the
+///         solve with the status's failure and message
+///     void accepted(const Vector& s, const Vector& y);   s = x⁺ − x, y = g⁺ − g
+///     bool restart();   drops any history; true if a fresh direction may differ (worth a retry)
+///
+/// Example: steepest descent,
+///
+///     struct SteepestDescent {
+///       template <class P> void begin(const P&, const Vector&, const Vector&, PhaseTimes&) {}
+///       template <class P>
+///       DirectionStatus direction(const P&, const Vector&, double, const Vector& g, Vector& p, PhaseTimes&) {
+///         p = -g;
+///         return {};
+///       }
+///       void accepted(const Vector&, const Vector&) {}
+///       bool restart() { return false; }
+///     };
+///     SteepestDescent strategy;
+///     SolverSummary summary = run_descent_loop(objective, x, strategy, SolverOptions{}, "steepest-descent");
+template <class S, class P>
+concept DirectionStrategy =
+    requires(S& strategy, const P& objective, const Vector& x, double f, Vector& p, PhaseTimes& t) {
+      strategy.begin(objective, x, x, t);
+      { strategy.direction(objective, x, f, x, p, t) } -> std::same_as<DirectionStatus>;
+      strategy.accepted(x, x);
+      { strategy.restart() } -> std::convertible_to<bool>;
+    };
 
 namespace detail {
 template <class S, class P>
@@ -91,11 +117,11 @@ concept ExtrapolatingStrategy = requires(S& s, const P& p, const Vector& x, Vect
 }  // namespace detail
 
 /// Runs the shared loop from `x` (overwritten with the result).
-template <Objective P, class Strategy>
+template <Objective P, DirectionStrategy<P> Strategy>
 SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy, const SolverOptions& options,
                                std::string solver_name) {
-  detail::SolveBook book(std::move(solver_name), options.stopping, options.callback, options.keep_records);
-  if (!detail::validate_solve(options, objective, x, book.summary)) return book.summary;
+  SolveBook book(std::move(solver_name), options.stopping, options.callback, options.keep_records);
+  if (!validate_solve(options, objective, x, book.summary)) return book.summary;
   Vector g, g_new, x_new, p;
   Vector y, g_y;  // extrapolated base point and its gradient (accelerated strategies only)
   double f;
@@ -103,7 +129,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
   strategy.begin(objective, x, g, book.summary.time);
 
   for (int it = 1; book.running(it); ++it) {
-    detail::Stopwatch iteration_time;
+    Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
     PhaseTimes& t = rec.time;
@@ -114,7 +140,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
     double base_f = f;
     if constexpr (detail::ExtrapolatingStrategy<Strategy, P>) {
       if (strategy.extrapolate(objective, x, y, t)) {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         const double fy = objective.value_gradient(y, g_y);
         t.gradient += sw.seconds();
         if (std::isfinite(fy) && g_y.allFinite()) {
@@ -131,14 +157,14 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
     for (bool retried = false;; retried = true) {
       dir = strategy.direction(objective, *base, base_f, *base_g, p, t);
       if (dir.ok) {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         ls = backtracking_line_search(objective, *base, base_f, *base_g, p, dir.initial_step, options.line_search,
                                       x_new);
         t.line_search += sw.seconds();
         rec.line_search_evaluations += ls.evaluations;
       }
       if (dir.ok && ls.ok()) {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         f_new = objective.value_gradient(x_new, g_new);
         t.gradient += sw.seconds();
         finite = std::isfinite(f_new) && g_new.allFinite();
@@ -169,7 +195,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       break;
     }
     {
-      detail::Stopwatch sw;
+      Stopwatch sw;
       strategy.accepted(x_new - x, g_new - g);
       t.direction += sw.seconds();
     }

@@ -10,7 +10,7 @@
 ///     x ← x + α p,   α from the shared backtracking line search started at α₀ = 1
 ///
 /// The subdomain matrices, their factorizations and the refresh policy are those of
-/// `DecomposedInverse` (decomposition/dot.hpp), which GSDD uses through its per-subdomain
+/// `DecomposedInverse` (initial_inverse/decomposed_inverse.hpp), which GSDD uses through its per-subdomain
 /// back-solve `solve_subdomain`; nothing of DOT's machinery is duplicated. By default the lagged
 /// Hessian is refreshed at the start point of every solve; with `HessianRefresh::kManual` only
 /// on `refresh()` (the original: at the end of each time step).
@@ -34,7 +34,7 @@
 /// none), `step_norm` = ‖x_after − x_before‖, and `directional_derivative` = Σᵢ gᵢᵀpᵢ (each at
 /// its own point).
 
-#include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/initial_inverse/decomposed_inverse.hpp"
 #include "dd_opt/solvers/descent_loop.hpp"
 
 #include <algorithm>
@@ -64,12 +64,16 @@ struct GsddOptions : SolverOptions {
 
 /// Minimizes `objective` from `x` (overwritten with the result) by GSDD over `op`'s
 /// decomposition and lagged subdomain factors. `op` keeps its state between solves.
-template <SecondOrderObjective P, class Backend>
+///
+/// The sweep visits the subdomains one after the other (each step starts from the previous
+/// one's result), so there is no per-subdomain loop to run concurrently; the sweep's global
+/// reductions (the gradient norms) run on `op`'s backend.
+template <SecondOrderObjective P, SubdomainBackend Backend>
 SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Backend>& op,
                          const GsddOptions& options = {}, std::string name = "GSDD") {
-  detail::SolveBook book(std::move(name), options.stopping, options.callback, options.keep_records);
+  SolveBook book(std::move(name), options.stopping, options.callback, options.keep_records);
   book.summary.options = options.to_json();
-  if (!detail::validate_solve(options, objective, x, book.summary)) return book.summary;
+  if (!validate_solve(options, objective, x, book.summary)) return book.summary;
   const int factorizations_before = op.factorizations();
   auto finish = [&]() {
     book.summary.factorizations = op.factorizations() - factorizations_before;
@@ -92,7 +96,7 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
   Vector p = Vector::Zero(x.size());  // kept zero outside the current subdomain
   RefreshSchedule schedule;
   for (int it = 1; book.running(it); ++it) {
-    detail::Stopwatch iteration_time;
+    Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
     PhaseTimes& t = rec.time;
@@ -107,7 +111,8 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
     schedule.advance();
     x_before = x;
     const double f_before = f;
-    const double g_before_sq = g.squaredNorm();
+    const Backend& backend = op.backend();
+    const double g_before_sq = backend.dot(g, g);
     int accepted = 0, failed = 0, no_direction = 0;
     double min_step = std::numeric_limits<double>::infinity();
     std::optional<TerminationType> failure;
@@ -116,7 +121,7 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
       const auto& dofs = dec.subdomains[s].dofs;
       if (dofs.empty()) continue;
       {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         const LinearSolverStatus st = op.solve_subdomain(s, g, p_local);
         t.direction += sw.seconds();
         if (st != LinearSolverStatus::kSuccess) {
@@ -132,7 +137,7 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
       }
       LineSearchResult ls;
       if (gp < 0.0) {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         ls = backtracking_line_search(objective, x, f, g, p, 1.0, options.line_search, x_new);
         t.line_search += sw.seconds();
         rec.line_search_evaluations += ls.evaluations;
@@ -146,7 +151,7 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
       }
       double f_new;
       {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         f_new = objective.value_gradient(x_new, g_new);
         t.gradient += sw.seconds();
       }
@@ -167,12 +172,13 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
     if (failure) {
       // The point reached so far is kept (every accepted step decreased E or ‖∇E‖).
       book.summary.final_energy = f;
-      book.summary.final_gradient_norm = g.norm();
+      book.summary.final_gradient_norm = std::sqrt(backend.dot(g, g));
       book.fail(it, rec, iteration_time.seconds(), *failure, std::move(failure_message));
       break;
     }
-    const bool stalled = book.stalled(f < f_before || g.squaredNorm() < g_before_sq);
-    if (!book.record(rec, f, g.norm(), iteration_time.seconds())) {
+    const double g_sq = backend.dot(g, g);
+    const bool stalled = book.stalled(f < f_before || g_sq < g_before_sq);
+    if (!book.record(rec, f, std::sqrt(g_sq), iteration_time.seconds())) {
       if (accepted == 0)
         book.stop(TerminationType::kLineSearchFailed,
                   "sweep " + std::to_string(it) + " accepted no subdomain step (" + std::to_string(failed) +

@@ -2,7 +2,7 @@
 /// @file
 /// L-BFGS with a pluggable initial inverse Hessian (initial_inverse_hessian.hpp): plain L-BFGS
 /// (scaled identity), L-BFGS-PD (a fixed matrix), L-BFGS-H (lagged Hessian), and DOT (a
-/// domain-decomposed lagged Hessian, decomposition/dot.hpp) are all this solver.
+/// domain-decomposed lagged Hessian, initial_inverse/decomposed_inverse.hpp) are all this solver.
 ///
 /// Per iteration: the two-loop recursion around H₀⁻¹, a descent check (gᵀp < 0; otherwise the
 /// history is dropped and the direction recomputed from H₀⁻¹ alone, then −g), the shared line
@@ -10,7 +10,8 @@
 /// of every solve, and at every refresh of a lagged operator inside it (`in_solve_refresh`).
 
 #include "dd_opt/solvers/descent_loop.hpp"
-#include "dd_opt/solvers/initial_inverse_hessian.hpp"
+#include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
+#include "dd_opt/parallel/shared_memory_backend.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -60,8 +61,23 @@ struct LbfgsOptions : SolverOptions {
   }
 };
 
+/// The options DOT runs with by default: L-BFGS history 5, Armijo constant 0, and the first
+/// trial step from the lagged-Hessian quadratic model clamped to [0.1, 1].
+inline LbfgsOptions dot_default_options() {
+  LbfgsOptions o;
+  o.history = 5;
+  o.line_search.armijo = 0.0;
+  o.initial_step = InitialStep::kQuadraticModel;
+  o.model_step_min = 0.1;
+  o.model_step_max = 1.0;
+  return o;
+}
+
 namespace detail {
-template <Objective P, class Op>
+/// L-BFGS's direction strategy (descent_loop.hpp). Its inner products run on the operator's
+/// backend where it has one (`op.backend()`, e.g. `DecomposedInverse`), so a distributed
+/// operator gets global reductions; otherwise on `SharedMemoryBackend`.
+template <Objective P, InitialInverseHessian<P> Op>
 class LbfgsDirection {
  public:
   LbfgsDirection(Op& op, const LbfgsOptions& options) : op_(op), options_(options) {}
@@ -85,12 +101,12 @@ class LbfgsDirection {
               "initial inverse Hessian (" + op_.name() + "): " + std::string(to_string(prepare_status_))};
     Stopwatch sw;
     two_loop(g, p, t);
-    const double gp = g.dot(p);
+    const double gp = backend().dot(g, p);
     if (!(gp < 0.0) && !pairs_.empty()) {
       pairs_.clear();
       two_loop(g, p, t);
     }
-    if (!(g.dot(p) < 0.0)) p = -g;  // the initial operator itself failed to give descent
+    if (!(backend().dot(g, p) < 0.0)) p = -g;  // the initial operator itself failed to give descent
     DirectionStatus status;
     status.initial_step = initial_step(g, p);
     if constexpr (requires { op_.shift(); }) status.hessian_shift = op_.shift();  // a lagged operator's fallback
@@ -100,9 +116,9 @@ class LbfgsDirection {
 
   void accepted(const Vector& s, const Vector& y) {
     schedule_.advance();
-    const double sy = s.dot(y);
+    const double sy = backend().dot(s, y);
     op_.update(s, y);
-    if (options_.history == 0 || !(sy > 0.0 && sy > options_.curvature_threshold * y.squaredNorm())) return;
+    if (options_.history == 0 || !(sy > 0.0 && sy > options_.curvature_threshold * backend().dot(y, y))) return;
     pairs_.push_back({s, y, 1.0 / sy});
     if (static_cast<int>(pairs_.size()) > options_.history) pairs_.pop_front();
   }
@@ -123,12 +139,12 @@ class LbfgsDirection {
     q_ = -g;
     alpha_.resize(pairs_.size());
     for (std::size_t k = pairs_.size(); k-- > 0;) {
-      alpha_[k] = pairs_[k].rho * pairs_[k].s.dot(q_);
+      alpha_[k] = pairs_[k].rho * backend().dot(pairs_[k].s, q_);
       q_.noalias() -= alpha_[k] * pairs_[k].y;
     }
     op_.apply(q_, p, t);
     for (std::size_t k = 0; k < pairs_.size(); ++k) {
-      const double beta = pairs_[k].rho * pairs_[k].y.dot(p);
+      const double beta = pairs_[k].rho * backend().dot(pairs_[k].y, p);
       p.noalias() += (alpha_[k] - beta) * pairs_[k].s;
     }
   }
@@ -138,13 +154,21 @@ class LbfgsDirection {
     const SparseMatrix* B = op_.model_hessian();
     if (!B) return 1.0;
     symmetric_lower_multiply(*B, p, Bp_);
-    const double curvature = p.dot(Bp_);
+    const double curvature = backend().dot(p, Bp_);
     if (!(curvature > 0.0)) return options_.model_step_max;
-    return std::clamp(-g.dot(p) / curvature, options_.model_step_min, options_.model_step_max);
+    return std::clamp(-backend().dot(g, p) / curvature, options_.model_step_min, options_.model_step_max);
+  }
+
+  decltype(auto) backend() const {
+    if constexpr (requires { op_.backend(); })
+      return op_.backend();
+    else
+      return (shared_memory_);
   }
 
   Op& op_;
   const LbfgsOptions& options_;
+  SharedMemoryBackend shared_memory_;
   std::deque<Pair> pairs_;
   std::vector<double> alpha_;
   Vector q_, Bp_;
@@ -155,7 +179,7 @@ class LbfgsDirection {
 
 /// Minimizes `objective` from `x` (overwritten) by L-BFGS with initial inverse Hessian `op`.
 /// `op` keeps its state between solves (e.g. a lagged factorization refreshed manually).
-template <Objective P, class Op>
+template <Objective P, InitialInverseHessian<P> Op>
 SolverSummary solve_lbfgs(const P& objective, Vector& x, Op& op, const LbfgsOptions& options = {},
                           std::string name = "") {
   std::string error;

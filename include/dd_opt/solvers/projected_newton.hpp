@@ -4,7 +4,7 @@
 /// point, factorizes it (symbolic analysis once per solve), and steps along p = −H⁻¹g with the
 /// shared line search from α = 1.
 ///
-/// With `fallback.enabled` (solvers/fallback.hpp) a factorization that fails, or a direction
+/// With `fallback.enabled` (linear/shifted_factorization.hpp) a factorization that fails, or a direction
 /// that is not a descent direction (gᵀp ≥ 0), is retried with the Hessian's diagonal raised by
 /// a geometrically growing relative shift (regularized Newton), and if every shift fails the
 /// iteration steps along −g (gradient descent). Each iteration's shift or −g is in its record,
@@ -14,7 +14,7 @@
 
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/solvers/descent_loop.hpp"
-#include "dd_opt/solvers/fallback.hpp"
+#include "dd_opt/linear/shifted_factorization.hpp"
 
 #include <algorithm>
 #include <cmath>

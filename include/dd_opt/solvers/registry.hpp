@@ -43,10 +43,10 @@
 /// sets a field for several methods asks `uses` first. The summary of every solve records the
 /// options it ran with (`SolverSummary::options`).
 
-#include "dd_opt/decomposition/dot.hpp"
+#include "dd_opt/initial_inverse/decomposed_inverse.hpp"
 #include "dd_opt/solvers/aqp.hpp"
 #include "dd_opt/solvers/gsdd.hpp"
-#include "dd_opt/solvers/incomplete_cholesky_inverse.hpp"
+#include "dd_opt/initial_inverse/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 
@@ -88,7 +88,7 @@ struct MethodContext {
   /// ones (and gsdd) `in_solve_refresh`. A field a method does not use is refused when set.
   LbfgsOptions options;
   LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
-  /// The fallback chain of second-order directions (solvers/fallback.hpp), off by default: PN's
+  /// The fallback chain of second-order directions (linear/shifted_factorization.hpp), off by default: PN's
   /// (regularized Newton, then gradient descent) and the lagged operators' (lbfgs-h, lbfgs-jh,
   /// dot, gsdd: shifted refactorization). lbfgs-hi's incomplete factor, lbfgs-pd's constant
   /// matrix, AQP's proxy and plain lbfgs do not use it (refused when enabled).

@@ -9,12 +9,12 @@
 ///
 /// The shape of a solve:
 ///
-///     detail::SolveBook book("name", options.stopping, options.callback, options.keep_records);
-///     if (!detail::validate_solve(options, objective, x, book.summary)) return book.summary;
+///     SolveBook book("name", options.stopping, options.callback, options.keep_records);
+///     if (!validate_solve(options, objective, x, book.summary)) return book.summary;
 ///     Vector g; double f;
 ///     if (!book.start(objective, x, g, f)) return book.finish();
 ///     for (int it = 1; book.running(it); ++it) {
-///       detail::Stopwatch iteration_time;
+///       Stopwatch iteration_time;
 ///       IterationRecord rec; rec.iteration = it;
 ///       ... a failure:  book.fail(it, rec, iteration_time.seconds(), why, message); break;
 ///       ... accepted:   x, g, f updated;
@@ -24,12 +24,12 @@
 ///     }
 ///     return book.finish();
 
+#include "dd_opt/core/timing.hpp"
 #include "dd_opt/core/types.hpp"
 #include "dd_opt/objective/objective.hpp"
 #include "dd_opt/solvers/summary.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -43,17 +43,6 @@ enum class CallbackResult { kContinue, kAbort, kStopSuccess };
 
 /// Called after every iteration with its record and the current point.
 using IterationCallback = std::function<CallbackResult(const IterationRecord&, const Vector& x)>;
-
-namespace detail {
-
-class Stopwatch {
- public:
-  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
-
- private:
-  std::chrono::steady_clock::time_point start_;
-};
 
 /// Checks a solve's options and the size of `x`. On failure the summary says why (termination
 /// kInvalidOptions) and the result is false.
@@ -240,5 +229,4 @@ class SolveBook {
   Stopwatch total_;
 };
 
-}  // namespace detail
 }  // namespace dd_opt

@@ -3,6 +3,8 @@
 /// What every solve returns: why it stopped, per-iteration records, counts and timings, with a
 /// brief and a full text report and a JSON form.
 
+#include "dd_opt/core/timing.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -43,26 +45,6 @@ inline std::string_view to_string(TerminationType t) {
   return "unknown";
 }
 
-/// Wall-clock seconds spent in each phase of a solve (or of one iteration).
-struct PhaseTimes {
-  double gradient = 0.0;        ///< energy + gradient at accepted points
-  double hessian = 0.0;         ///< Hessian evaluation and assembly
-  double factorization = 0.0;   ///< numeric factorizations
-  double direction = 0.0;       ///< back-solves and the L-BFGS loops
-  double line_search = 0.0;     ///< trial energies and step bounds
-  double total = 0.0;
-
-  PhaseTimes& operator+=(const PhaseTimes& o) {
-    gradient += o.gradient;
-    hessian += o.hessian;
-    factorization += o.factorization;
-    direction += o.direction;
-    line_search += o.line_search;
-    total += o.total;
-    return *this;
-  }
-};
-
 /// One iteration: the state *after* the iteration's step.
 struct IterationRecord {
   int iteration = 0;             ///< 1-based; record 0 describes the starting point
@@ -73,7 +55,7 @@ struct IterationRecord {
   double directional_derivative = 0.0;  ///< gᵀp before the step
   int line_search_evaluations = 0;
   bool restarted = false;        ///< L-BFGS history was reset (non-descent direction)
-  /// Relative diagonal shift δ of the matrix behind the direction (solvers/fallback.hpp): PN's
+  /// Relative diagonal shift δ of the matrix behind the direction (linear/shifted_factorization.hpp): PN's
   /// Hessian or a lagged operator's; 0 when unshifted.
   double hessian_shift = 0.0;
   bool gradient_descent = false;  ///< the fallback chain ended in the steepest-descent direction −g

@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// Stopping tests: DOT's characteristic-norm (CN) target, and absolute/relative gradient tests.
+/// Stopping tests: DOT's characteristic-norm (CN) target, and the gradient, function-change,
+/// stall and iteration tests every solver applies.
 
 #include "dd_opt/core/types.hpp"
 
@@ -9,26 +10,33 @@
 
 namespace dd_opt {
 
-/// Inputs of DOT's characteristic-norm gradient target (Li et al. 2019; reference §3.5).
+/// Inputs of DOT's characteristic-norm gradient target (Li et al. 2019): a gradient tolerance
+/// that scales with the problem, so that one figure ("1e-5 CN") means the same accuracy for any
+/// stiffness, mesh size, resolution and time step. The problem supplies the two scales:
+/// `stiffness_scale_sq`, the squared size of its energy density's second derivative at rest
+/// (for an elastic material, the squared Frobenius norm of ∂²Ψ/∂F² at F = I), and
+/// `geometry_scale_sq`, the squared size of the map from that density's gradient to nodal
+/// forces (for a simplicial mesh ‖l‖₂², l_v = Σ over the elements holding node v of the measure
+/// of the facet opposite v).
 struct CharacteristicNormInputs {
-  double tolerance = 1e-5;            ///< the user's CN tolerance ("1e-5 CN")
-  double tangent_frobenius_sq = 0.0;  ///< ‖C‖_F², C = ∂²Ψ/∂F² at F = I, of the reference element
-  double l_norm_sq = 0.0;             ///< ‖l‖₂², l_v = Σ_{e∋v} measure of e's facet opposite v
-  Index num_nodes = 0;                ///< n
-  Index num_fixed_nodes = 1;          ///< the original counts only node 0 as fixed: (n − 1)/n
-  double weight_sum = 1.0;            ///< Σ a_j over energy terms (1 for one elastic energy)
-  double time_step = 1.0;             ///< h; the gradient is of the h²-scaled incremental potential
+  double tolerance = 1e-5;          ///< the user's CN tolerance ("1e-5 CN")
+  double stiffness_scale_sq = 0.0;  ///< the energy density's squared curvature scale (see above)
+  double geometry_scale_sq = 0.0;   ///< the squared force-map scale of the mesh (see above)
+  Index num_nodes = 0;              ///< n
+  Index num_fixed_nodes = 1;        ///< the original counts only node 0 as fixed: (n − 1)/n
+  double weight_sum = 1.0;          ///< Σ a_j over energy terms (1 for one elastic energy)
+  double time_step = 1.0;           ///< h; the gradient is of the h²-scaled incremental potential
 };
 
 /// The squared target on ‖∇E‖₂², exactly as the original computes it:
 ///
-///     tol² · ‖C‖_F² · ‖l‖₂² · (n − n_fixed)/n · (Σ a_j)² · h⁴
+///     tol² · stiffness_scale_sq · geometry_scale_sq · (n − n_fixed)/n · (Σ a_j)² · h⁴
 inline double characteristic_norm_target_sq(const CharacteristicNormInputs& in) {
   if (in.num_nodes <= 0) throw std::invalid_argument("characteristic norm: num_nodes must be > 0");
   if (!(in.tolerance > 0.0)) throw std::invalid_argument("characteristic norm: tolerance must be > 0");
   const double free_ratio = static_cast<double>(in.num_nodes - in.num_fixed_nodes) / in.num_nodes;
   const double h2 = in.time_step * in.time_step;
-  return in.tolerance * in.tolerance * in.tangent_frobenius_sq * in.l_norm_sq * free_ratio * in.weight_sum *
+  return in.tolerance * in.tolerance * in.stiffness_scale_sq * in.geometry_scale_sq * free_ratio * in.weight_sum *
          in.weight_sum * h2 * h2;
 }
 

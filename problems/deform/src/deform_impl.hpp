@@ -109,18 +109,18 @@ inline void check_cn_target(const CharacteristicNormInputs& cn, double tolerance
   std::string why;
   if (cn.num_fixed_nodes >= cn.num_nodes) {
     why = "every vertex is a handle, so there is nothing to solve for";
-  } else if (!std::isnormal(cn.l_norm_sq)) {
-    why = std::string("the sum of squares of the facet measures, ||l||^2 = ") + fmt_g(cn.l_norm_sq) +
-          (std::isinf(cn.l_norm_sq) ? ", overflows: the coordinates are too large for double precision (scale the "
+  } else if (!std::isnormal(cn.geometry_scale_sq)) {
+    why = std::string("the sum of squares of the facet measures, ||l||^2 = ") + fmt_g(cn.geometry_scale_sq) +
+          (std::isinf(cn.geometry_scale_sq) ? ", overflows: the coordinates are too large for double precision (scale the "
                                       "mesh down)"
                                     : ", underflows: the coordinates are too small for double precision (scale the "
                                       "mesh up)");
-  } else if (!std::isnormal(cn.tangent_frobenius_sq)) {
-    why = "the energy's rest stiffness ||d2Psi/dF2(I)||_F^2 = " + fmt_g(cn.tangent_frobenius_sq) +
+  } else if (!std::isnormal(cn.stiffness_scale_sq)) {
+    why = "the energy's rest stiffness ||d2Psi/dF2(I)||_F^2 = " + fmt_g(cn.stiffness_scale_sq) +
           " is not a normal double (mu, lambda)";
   } else {
     why = std::string("the product of ") + key + " = " + fmt_g(tolerance) + ", ||d2Psi/dF2(I)||_F^2 = " +
-          fmt_g(cn.tangent_frobenius_sq) + " and ||l||^2 = " + fmt_g(cn.l_norm_sq) + " is out of range";
+          fmt_g(cn.stiffness_scale_sq) + " and ||l||^2 = " + fmt_g(cn.geometry_scale_sq) + " is out of range";
   }
   throw DeformError("deform: the characteristic-norm target of the " +
                     std::string(std::string_view(key) == "tolerance" ? "final solve" : "increments") + " is " +
@@ -149,8 +149,8 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
 
   CharacteristicNormInputs cn;
   cn.tolerance = options.tolerance;
-  cn.tangent_frobenius_sq = isotropic::rest_tangent_frobenius_sq<d>(model);
-  cn.l_norm_sq = mesh::opposite_facet_norm_sq(rest, elements);
+  cn.stiffness_scale_sq = isotropic::rest_tangent_frobenius_sq<d>(model);
+  cn.geometry_scale_sq = mesh::opposite_facet_norm_sq(rest, elements);
   cn.num_nodes = n;
   cn.num_fixed_nodes = handles.size();
   cn.time_step = 1.0;

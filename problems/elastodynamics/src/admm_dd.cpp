@@ -139,10 +139,10 @@ AdmmDd<Model, d>::AdmmDd(const Objective& objective, Decomposition decomposition
 
   // DOT's subdomain patterns (principal submatrices of the global Hessian pattern) hold both the
   // own elements' couplings and Kᵢ's.
-  const SubdomainMatrices patterns(objective_.hessian_pattern(), decomposition_);
+  const SubdomainMatrices patterns(objective_.hessian_pattern(), decomposition_, backend_);
   parts_.resize(ns);
   for (Index s = 0; s < ns; ++s) parts_[s] = std::make_unique<Part>(options_.linear_solver);
-  tbb::parallel_for(Index(0), ns, [&](Index s) {
+  backend_.for_each_subdomain(ns, [&](Index s) {
     Part& p = *parts_[s];
     const Subdomain& sd = decomposition_.subdomains[s];
     const Index nl = static_cast<Index>(sd.nodes.size());
@@ -328,7 +328,7 @@ LinearSolverStatus AdmmDd<Model, d>::refresh_weights(const Vector& x, PhaseTimes
   const double w0 = objective_.weight(0), w1 = objective_.weight(1);
   std::atomic<bool> finite{true};
   {
-    detail::Stopwatch sw;
+    Stopwatch sw;
     backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
       Part& p = *parts_[s];
       const Subdomain& sd = decomposition_.subdomains[s];
@@ -369,7 +369,7 @@ LinearSolverStatus AdmmDd<Model, d>::refresh_weights(const Vector& x, PhaseTimes
     for (Index q = 0; q < part->W.nonZeros(); ++q) C[part->w_to_c[q]] += part->W.valuePtr()[q];
   for (Index k = 0; k < static_cast<Index>(interface_dofs_.size()); ++k)
     if (fixed[interface_dofs_[k]]) C[entry_index(consensus_, k, k)] = 1.0;
-  detail::Stopwatch sw;
+  Stopwatch sw;
   const LinearSolverStatus st = consensus_solver_.compute(consensus_);
   t.factorization += sw.seconds();
   ++factorizations_;
@@ -379,9 +379,9 @@ LinearSolverStatus AdmmDd<Model, d>::refresh_weights(const Vector& x, PhaseTimes
 
 template <class Model, int d>
 SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
-  detail::SolveBook book("admm-dd", options_.stopping, options_.callback, options_.keep_records);
+  SolveBook book("admm-dd", options_.stopping, options_.callback, options_.keep_records);
   SolverSummary& summary = book.summary;
-  if (!detail::validate_solve(options_, objective_, x, summary)) return summary;
+  if (!validate_solve(options_, objective_, x, summary)) return summary;
   const int factorizations_before = factorizations_;
   auto finish = [&]() {
     summary.factorizations = factorizations_ - factorizations_before;
@@ -418,7 +418,7 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
   const double rho = options_.relaxation;
   Vector x_new, g_new;
   for (int it = 1; book.running(it); ++it) {
-    detail::Stopwatch iteration_time;
+    Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
     PhaseTimes& t = rec.time;
@@ -428,14 +428,14 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
     {
       const ScopedSingleThreadedBlas single_threaded_blas;  // subdomains run in parallel instead
       if (refactor) {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         backend_.for_each_subdomain(ns, [&](Index s) {
           Part& p = *parts_[s];
           p.f = augmented_value(p, p.x, p.z_local, &p.g, p.A.valuePtr());
           p.failed = !std::isfinite(p.f);
         });
         t.hessian += sw.seconds();
-        detail::Stopwatch sf;
+        Stopwatch sf;
         backend_.for_each_subdomain(ns, [&](Index s) {
           Part& p = *parts_[s];
           if (!p.failed) p.failed = p.solver.compute(p.A) != LinearSolverStatus::kSuccess;
@@ -445,7 +445,7 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
         factorizations_ += static_cast<int>(ns);
       }
       if (!failed) {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         backend_.for_each_subdomain(ns, [&](Index s) {
           Part& p = *parts_[s];
           if (!refactor) p.f = augmented_value(p, p.x, p.z_local, &p.g, nullptr);
@@ -456,7 +456,7 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
         t.direction += sw.seconds();
       }
       if (!failed) {
-        detail::Stopwatch sw;
+        Stopwatch sw;
         backend_.for_each_subdomain(ns, [&](Index s) {
           Part& p = *parts_[s];
           p.evaluations = 0;
@@ -486,11 +486,12 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
     // 2. Consensus with over-relaxation, 3. dual update.
     bool ok = true;
     {
-      detail::Stopwatch sw;
+      Stopwatch sw;
       if (nc > 0) {
         b.setZero();
-        for (auto& part : parts_) {  // subdomain order: deterministic sums
-          Part& p = *part;
+        for (Index s = 0; s < ns; ++s) {  // subdomain order: deterministic sums
+          if (!backend_.owns(s)) continue;
+          Part& p = *parts_[s];
           const Index ni = static_cast<Index>(p.iface.size());
           p.xhat.resize(ni);
           for (Index k = 0; k < ni; ++k) p.xhat[k] = rho * p.x[p.iface[k]] + (1.0 - rho) * p.z_local[k];
@@ -525,7 +526,7 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
     }
     double f_new = 0.0;
     if (ok) {
-      detail::Stopwatch sw;
+      Stopwatch sw;
       f_new = objective_.value_gradient(x_new, g_new);
       t.gradient += sw.seconds();
       ok = std::isfinite(f_new) && g_new.allFinite() && x_new.allFinite();

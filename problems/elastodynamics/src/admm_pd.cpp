@@ -120,9 +120,9 @@ bool AdmmPd<Model, d>::global_step(Vector& x) {
 
 template <class Model, int d>
 SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
-  detail::SolveBook book("admm-pd", options_.stopping, options_.callback, options_.keep_records);
+  SolveBook book("admm-pd", options_.stopping, options_.callback, options_.keep_records);
   SolverSummary& summary = book.summary;
-  if (!detail::validate_solve(options_, objective_, x, summary)) return summary;
+  if (!validate_solve(options_, objective_, x, summary)) return summary;
   auto finish = [&]() {
     return book.finish();
   };
@@ -130,7 +130,7 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
   double f;
   if (!book.start(objective_, x, g, f)) return finish();
   if (!factorized_) {
-    detail::Stopwatch sw;
+    Stopwatch sw;
     const LinearSolverStatus s = solver_.compute(matrix_);
     summary.time.factorization += sw.seconds();
     ++factorizations_;
@@ -151,21 +151,21 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
 
   Vector x_new, g_new;
   for (int it = 1; book.running(it); ++it) {
-    detail::Stopwatch iteration_time;
+    Stopwatch iteration_time;
     IterationRecord rec;
     rec.iteration = it;
     PhaseTimes& t = rec.time;
     x_new = x;
     bool ok;
     {
-      detail::Stopwatch sw;
+      Stopwatch sw;
       local_step(x);
       ok = global_step(x_new);
       t.direction += sw.seconds();
     }
     double f_new = 0.0;
     if (ok) {
-      detail::Stopwatch sw;
+      Stopwatch sw;
       f_new = objective_.value_gradient(x_new, g_new);
       t.gradient += sw.seconds();
       ok = std::isfinite(f_new) && g_new.allFinite();

@@ -119,8 +119,8 @@ class SimulationImpl final : public Simulation {
     apply_fixed_set();
     // CN target (reference §3.5): element 0's material, (n − 1)/n, h⁴.
     CharacteristicNormInputs cn;
-    cn.tangent_frobenius_sq = isotropic::rest_tangent_frobenius_sq<d>(model_);
-    cn.l_norm_sq = mesh::opposite_facet_norm_sq(rest_, elements_);
+    cn.stiffness_scale_sq = isotropic::rest_tangent_frobenius_sq<d>(model_);
+    cn.geometry_scale_sq = mesh::opposite_facet_norm_sq(rest_, elements_);
     cn.num_nodes = num_nodes();
     cn.num_fixed_nodes = AnimationScript::kReferenceCnFixedNodes;
     cn.time_step = h_;
@@ -254,12 +254,12 @@ class SimulationImpl final : public Simulation {
           break;
         }
     }
-    if (!std::isfinite(cn_inputs_.tangent_frobenius_sq) || !(cn_inputs_.tangent_frobenius_sq > 0.0))
+    if (!std::isfinite(cn_inputs_.stiffness_scale_sq) || !(cn_inputs_.stiffness_scale_sq > 0.0))
       e.push_back(material + ": the rest tangent's ||C||_F^2 of the characteristic-norm target is " +
-                  num(cn_inputs_.tangent_frobenius_sq));
-    if (!std::isfinite(cn_inputs_.l_norm_sq) || !(cn_inputs_.l_norm_sq > 0.0))
+                  num(cn_inputs_.stiffness_scale_sq));
+    if (!std::isfinite(cn_inputs_.geometry_scale_sq) || !(cn_inputs_.geometry_scale_sq > 0.0))
       e.push_back(mesh + ": the facet measures' ||l||^2 of the characteristic-norm target is " +
-                  num(cn_inputs_.l_norm_sq));
+                  num(cn_inputs_.geometry_scale_sq));
     const double h2 = h_ * h_;
     if (!std::isfinite(h2 * h2) || !(h2 * h2 > 0.0))
       e.push_back("/time/dt = " + num(h_) + ": h^4 of the characteristic-norm target is " + num(h2 * h2));

@@ -1,7 +1,7 @@
 // Uses the installed headers only: a one-term objective ½ Σᵢ wᵢ ‖xᵢ − tᵢ‖² over 3 nodes in 2D,
 // then an automatic (differentiated by dd_opt) spring energy solved by projected Newton.
 #include <dd_opt/assembly/element_objective.hpp>
-#include <dd_opt/energy/auto_element_energy.hpp>
+#include <dd_opt/diff/auto_element_energy.hpp>
 #include <dd_opt/energy/nodal_quadratic.hpp>
 #include <dd_opt/solvers/projected_newton.hpp>
 

@@ -20,7 +20,7 @@
 
 #include "dd_opt/core/types.hpp"
 #include "dd_opt/diff/dual.hpp"
-#include "dd_opt/energy/auto_element_energy.hpp"
+#include "dd_opt/diff/auto_element_energy.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/LU>

@@ -30,7 +30,7 @@
 /// dot, ...). The problem supplies the constant matrix κ·L (L the cotan Laplacian of the rest
 /// frames), with the pinned vertices' rows identity-scaled, for `lbfgs-pd` (Laplacian-initialized
 /// L-BFGS) and for other methods that use `MethodContext::constant_matrix`. Methods with a lagged
-/// Hessian refresh it inside the solve (`InSolveRefresh`, solvers/initial_inverse_hessian.hpp)
+/// Hessian refresh it inside the solve (`InSolveRefresh`, initial_inverse/initial_inverse_hessian.hpp)
 /// every `UvOptions::refresh_interval` iterations and after every `refresh_energy_drop`.
 
 #include <dd_opt/core/types.hpp>

@@ -1,26 +1,25 @@
 #pragma once
 /// @file
-/// Initial inverse-Hessian operators H₀⁻¹ for L-BFGS — the plug DOT is built on.
+/// Initial inverse-Hessian operators H₀⁻¹ for L-BFGS — the plug DOT is built on — and the
+/// concept `InitialInverseHessian` they model.
 ///
-/// An operator `Op` for objective type `P` provides:
+/// `solve_lbfgs` (solvers/lbfgs.hpp) calls `prepare` once at the start of every solve, `apply`
+/// inside every two-loop recursion, `update` with every accepted pair (s, y), and reads
+/// `model_hessian()` for the quadratic-model first step. An operator built on a lagged matrix
+/// that can be recomputed mid-solve also models `RefreshableOperator`; L-BFGS then honours
+/// `LbfgsOptions::in_solve_refresh`. An operator with a `shift()` member (the relative diagonal
+/// shift of its current factorization, linear/shifted_factorization.hpp) has it recorded in
+/// every iteration built on it.
 ///
-///     LinearSolverStatus prepare(const P& objective, const Vector& x0, PhaseTimes& t);  // at solve start
-///     void apply(const Vector& q, Vector& r, PhaseTimes& t);   // r = H₀⁻¹ q
-///     void update(const Vector& s, const Vector& y);           // after each accepted pair
-///     std::string name() const;
-///     const SparseMatrix* model_hessian() const;  // lower-triangular matrix B for the initial step
-///                                                 // α₀ = −gᵀp / pᵀBp, or nullptr
-///     int factorizations() const;
-///
-/// and, for operators built on a lagged matrix (`RefreshableOperator`),
-///
-///     LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t);
-///
-/// `apply` must map vectors that vanish on fixed DOFs to vectors that vanish on them.
+/// This file holds the operators of plain L-BFGS (`ScaledIdentityInverse`), L-BFGS-PD
+/// (`FixedMatrixInverse`) and L-BFGS-H (`LaggedHessianInverse`); the incomplete Cholesky
+/// (incomplete_cholesky_inverse.hpp) and the domain-decomposed one of DOT
+/// (decomposed_inverse.hpp) live beside it.
 
+#include "dd_opt/core/timing.hpp"
+#include "dd_opt/linear/shifted_factorization.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
-#include "dd_opt/solvers/descent_loop.hpp"
-#include "dd_opt/solvers/fallback.hpp"
+#include "dd_opt/objective/objective.hpp"
 
 #include <algorithm>
 #include <concepts>
@@ -28,6 +27,44 @@
 #include <string>
 
 namespace dd_opt {
+
+/// An initial inverse-Hessian operator for objectives of type `P`:
+///
+///     LinearSolverStatus prepare(const P& objective, const Vector& x0, PhaseTimes& t);
+///         at the start of a solve from x0: build or refresh whatever the operator lags
+///         (anything but kSuccess ends the solve with kLinearSolverFailed)
+///     void apply(const Vector& q, Vector& r, PhaseTimes& t);
+///         r = H₀⁻¹ q; must map vectors that vanish on fixed DOFs to vectors that vanish on them
+///     void update(const Vector& s, const Vector& y);   after each accepted pair, s = Δx, y = Δg
+///     std::string name() const;                        for the summary ("L-BFGS(name)")
+///     const SparseMatrix* model_hessian() const;
+///         lower triangle of a matrix B for the first trial step α₀ = −gᵀp / pᵀBp, or nullptr
+///     int factorizations() const;                      cumulative count, for the summary
+///
+/// Example: a diagonal H₀⁻¹ = diag(d)⁻¹,
+///
+///     struct DiagonalInverse {
+///       Vector d;
+///       template <class P> LinearSolverStatus prepare(const P&, const Vector&, PhaseTimes&) {
+///         return LinearSolverStatus::kSuccess;
+///       }
+///       void apply(const Vector& q, Vector& r, PhaseTimes&) { r = q.cwiseQuotient(d); }
+///       void update(const Vector&, const Vector&) {}
+///       std::string name() const { return "diagonal"; }
+///       const SparseMatrix* model_hessian() const { return nullptr; }
+///       int factorizations() const { return 0; }
+///     };
+///     static_assert(InitialInverseHessian<DiagonalInverse, MyObjective>);
+template <class Op, class P>
+concept InitialInverseHessian =
+    requires(Op& op, const Op& cop, const P& objective, const Vector& x, Vector& r, PhaseTimes& t) {
+      { op.prepare(objective, x, t) } -> std::same_as<LinearSolverStatus>;
+      op.apply(x, r, t);
+      op.update(x, x);
+      { cop.name() } -> std::convertible_to<std::string>;
+      { cop.model_hessian() } -> std::convertible_to<const SparseMatrix*>;
+      { cop.factorizations() } -> std::convertible_to<int>;
+    };
 
 /// H₀⁻¹ = γ I with γ = sᵀy / yᵀy of the newest pair (1 before the first pair): plain L-BFGS.
 class ScaledIdentityInverse {
@@ -70,7 +107,7 @@ class FixedMatrixInverse {
   LinearSolverStatus prepare(const P& objective, const Vector&, PhaseTimes& t) {
     if (matrix_.rows() * components_ != objective.num_dofs()) return LinearSolverStatus::kInvalidInput;
     if (factorized_) return LinearSolverStatus::kSuccess;
-    detail::Stopwatch sw;
+    Stopwatch sw;
     const LinearSolverStatus s = solver_.compute(matrix_);
     t.factorization += sw.seconds();
     ++factorizations_;
@@ -174,7 +211,7 @@ concept RefreshableOperator = requires(Op& op, const P& objective, const Vector&
 /// H₀ = the PSD-projected Hessian at a lagged point, factorized once per refresh (L-BFGS-H).
 ///
 /// With `fallback.enabled`, a refresh whose factorization fails is retried with the diagonal
-/// shifted (solvers/fallback.hpp), from unshifted at every refresh; `shift()` is the shift of
+/// shifted (linear/shifted_factorization.hpp), from unshifted at every refresh; `shift()` is the shift of
 /// the current factorization, which every direction built on it records. Every attempt counts
 /// as a factorization. When all shifts fail, the refresh returns the failure status.
 template <SecondOrderObjective P>
@@ -192,11 +229,11 @@ class LaggedHessianInverse {
   /// Evaluates and factorizes the Hessian at `x` now.
   LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t) {
     {
-      detail::Stopwatch sw;
+      Stopwatch sw;
       objective.value_gradient_hessian(x, scratch_, H_);
       t.hessian += sw.seconds();
     }
-    detail::Stopwatch sw;
+    Stopwatch sw;
     LinearSolverStatus s;
     shift_ = 0.0;
     if (fallback_.enabled) {

@@ -28,8 +28,7 @@
 /// a 1×1 block of the factor, and `apply` keeps vectors that vanish on fixed DOFs vanishing there.
 /// The reduced pattern is re-analysed only when it changes (i.e. when the fixed set does).
 
-#include "dd_opt/solvers/descent_loop.hpp"
-#include "dd_opt/solvers/initial_inverse_hessian.hpp"
+#include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
 
 #include <Eigen/IterativeLinearSolvers>
 
@@ -50,11 +49,11 @@ class IncompleteCholeskyInverse {
   /// Evaluates the Hessian at `x` and computes its incomplete factorization now.
   LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t) {
     {
-      detail::Stopwatch sw;
+      Stopwatch sw;
       objective.value_gradient_hessian(x, scratch_, H_);
       t.hessian += sw.seconds();
     }
-    detail::Stopwatch sw;
+    Stopwatch sw;
     const bool new_pattern = drop_decoupled();
     if (!ic_ || new_pattern) {
       ic_ = std::make_unique<Factorization>();

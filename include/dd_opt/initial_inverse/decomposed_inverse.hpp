@@ -3,7 +3,7 @@
 /// DOT (Li et al. 2019): L-BFGS whose initial inverse Hessian is a domain-decomposed lagged
 /// Hessian.
 ///
-/// `DecomposedInverse` is an initial-inverse operator (solvers/initial_inverse_hessian.hpp):
+/// `DecomposedInverse` is an initial-inverse operator (initial_inverse/initial_inverse_hessian.hpp):
 ///
 ///     H₀⁻¹ q = Σᵢ Pᵢᵀ Wᵢ Hᵢ⁻¹ Vᵢ Pᵢ q
 ///
@@ -27,9 +27,8 @@
 #include "dd_opt/linear/blas_threads.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/parallel/shared_memory_backend.hpp"
-#include "dd_opt/solvers/fallback.hpp"
-#include "dd_opt/solvers/initial_inverse_hessian.hpp"
-#include "dd_opt/solvers/lbfgs.hpp"
+#include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
+#include "dd_opt/linear/shifted_factorization.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -71,7 +70,7 @@ struct DecomposedInverseOptions {
   /// and two dense ones with E⁺.
   Eigen::MatrixXd coarse_basis;
   /// Retries of a subdomain factorization that fails, with that subdomain's diagonal shifted
-  /// (solvers/fallback.hpp; `gradient_descent_last` does not apply). Off: a failed subdomain
+  /// (linear/shifted_factorization.hpp; `gradient_descent_last` does not apply). Off: a failed subdomain
   /// fails the refresh.
   FallbackOptions fallback;
 };
@@ -84,7 +83,9 @@ struct DecomposedInverseStats {
   double hessian_s = 0.0, factorization_s = 0.0, back_solve_s = 0.0;
 };
 
-template <SecondOrderObjective P, class Backend = SharedMemoryBackend>
+/// The domain-decomposed initial inverse (see the file comment). Its per-subdomain work (the
+/// set-up, the factorizations, the back-solves), the merge and its reductions run on `Backend`.
+template <SecondOrderObjective P, SubdomainBackend Backend = SharedMemoryBackend>
 class DecomposedInverse {
  public:
   DecomposedInverse(const P& objective, Decomposition decomposition, DecomposedInverseOptions options = {},
@@ -92,7 +93,7 @@ class DecomposedInverse {
       : decomposition_(std::move(decomposition)),
         options_(options),
         backend_(std::move(backend)),
-        matrices_(objective.hessian_pattern(), decomposition_) {
+        matrices_(objective.hessian_pattern(), decomposition_, backend_) {
     if (decomposition_.num_nodes * decomposition_.dofs_per_node != objective.num_dofs())
       throw std::invalid_argument("DecomposedInverse: decomposition does not match the objective's DOFs");
     if (std::string error; !options_.fallback.validate(&error))
@@ -164,13 +165,13 @@ class DecomposedInverse {
   /// coarse matrix ZᵀHZ where there is a coarse level).
   LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t) {
     {
-      detail::Stopwatch sw;
+      Stopwatch sw;
       objective.value_gradient_hessian(x, scratch_, H_);
       const double s = sw.seconds();
       t.hessian += s;
       stats_.hessian_s += s;
     }
-    detail::Stopwatch sw;
+    Stopwatch sw;
     std::atomic<int> failed{-1};
     // Subdomains run in parallel instead; a single one keeps the BLAS's threads.
     const ScopedSingleThreadedBlas single_threaded_blas(decomposition_.num_subdomains() > 1);
@@ -216,12 +217,12 @@ class DecomposedInverse {
   /// r = H₀⁻¹ q.
   void apply(const Vector& q, Vector& r, PhaseTimes& t) {
     if (!use_coarse_ || coarse_.cols() == 0) return apply_one_level(q, r, t);
-    detail::Stopwatch sw;
+    Stopwatch sw;
     const Vector c = coarse_inverse_ * (coarse_.transpose() * q);  // E⁺ Zᵀ q
     const Vector y = q - hessian_coarse_ * c;                       // (I − H Z E⁺ Zᵀ) q
     stats_.back_solve_s += sw.seconds();
     apply_one_level(y, r, t);                                        // M y
-    sw = detail::Stopwatch{};
+    sw = Stopwatch{};
     const Vector d = c - coarse_inverse_ * (hessian_coarse_.transpose() * r);
     r.noalias() += coarse_ * d;  // Z E⁺ Zᵀ q + (I − Z E⁺ Zᵀ H) M y
     stats_.back_solve_s += sw.seconds();
@@ -229,7 +230,7 @@ class DecomposedInverse {
 
   /// r = M q, the one-level decomposed operator alone.
   void apply_one_level(const Vector& q, Vector& r, PhaseTimes&) {
-    detail::Stopwatch sw;
+    Stopwatch sw;
     const ScopedSingleThreadedBlas single_threaded_blas(decomposition_.num_subdomains() > 1);
     backend_.for_each_subdomain(decomposition_.num_subdomains(), [&](Index s) {
       const auto& dofs = decomposition_.subdomains[s].dofs;
@@ -241,15 +242,15 @@ class DecomposedInverse {
       if (node_merge_weights_.empty()) sol_[s].array() *= merge_weights_[s].array();
     });
     r.resize(q.size());
-    tbb::parallel_for(tbb::blocked_range<Index>(0, static_cast<Index>(q.size()), 4096),
-                      [&](const tbb::blocked_range<Index>& range) {
-                        for (Index i = range.begin(); i < range.end(); ++i) {
-                          double sum = 0.0;
-                          for (Index k = owner_offsets_[i]; k < owner_offsets_[i + 1]; ++k)
-                            sum += sol_[owners_[k].subdomain][owners_[k].local];
-                          r[i] = node_merge_weights_.empty() ? sum : node_merge_weights_[i] * sum;
-                        }
-                      });
+    // Each DOF sums its subdomains' values in subdomain order: the merge is deterministic.
+    backend_.for_each_range(static_cast<Index>(q.size()), [&](Index begin, Index end) {
+      for (Index i = begin; i < end; ++i) {
+        double sum = 0.0;
+        for (Index k = owner_offsets_[i]; k < owner_offsets_[i + 1]; ++k)
+          if (backend_.owns(owners_[k].subdomain)) sum += sol_[owners_[k].subdomain][owners_[k].local];
+        r[i] = node_merge_weights_.empty() ? sum : node_merge_weights_[i] * sum;
+      }
+    });
     backend_.merge_sum(r);
     stats_.back_solve_s += sw.seconds();
   }
@@ -259,7 +260,7 @@ class DecomposedInverse {
   /// weights). Used by GSDD (solvers/gsdd.hpp). Not safe to call concurrently for the same s.
   LinearSolverStatus solve_subdomain(Index s, const Vector& q, Vector& p_local) {
     if (!valid_) return LinearSolverStatus::kNotAnalyzed;
-    detail::Stopwatch sw;
+    Stopwatch sw;
     const auto& dofs = decomposition_.subdomains[s].dofs;
     Vector& b = rhs_[s];
     b.resize(static_cast<Eigen::Index>(dofs.size()));
@@ -281,6 +282,8 @@ class DecomposedInverse {
   const SparseMatrix& lagged_hessian() const { return H_; }
   const DecomposedInverseStats& stats() const { return stats_; }
   const DecomposedInverseOptions& options() const { return options_; }
+  /// Where the subdomains run; L-BFGS on this operator does its reductions there too.
+  const Backend& backend() const { return backend_; }
 
  private:
   struct Owner {
@@ -354,18 +357,6 @@ class DecomposedInverse {
   int factorizations_ = 0;
   DecomposedInverseStats stats_;
 };
-
-/// The options DOT runs with by default: L-BFGS history 5, Armijo constant 0, and the first
-/// trial step from the lagged-Hessian quadratic model clamped to [0.1, 1].
-inline LbfgsOptions dot_default_options() {
-  LbfgsOptions o;
-  o.history = 5;
-  o.line_search.armijo = 0.0;
-  o.initial_step = InitialStep::kQuadraticModel;
-  o.model_step_min = 0.1;
-  o.model_step_max = 1.0;
-  return o;
-}
 
 /// Builds DOT's operator for the partitioned term `energy` (e.g. the elastic term) of
 /// `objective`: an overlapping decomposition from `partitioner`'s element partition, widened by
