@@ -4,7 +4,7 @@
 // Corotational and the Stable Neo-Hookean material, compared with a minimum Ceres computes from
 // the same energy written independently here.
 //
-// The energy (simulation.hpp, dot-reference §1.4), written from the physics, not from the library:
+// The energy (simulation.hpp), written from the physics, not from the library:
 //
 //     E(x) = Σ_free i ½ mᵢ ‖xᵢ − x̃ᵢ‖² + h² Σₑ Vₑ Ψ(Fₑ),   x̃ = xⁿ + h vⁿ + h² g,
 //

@@ -1,4 +1,4 @@
-// Baselines of the reference's §4 built on the library's machinery: L-BFGS-HI (incomplete
+// Baselines of the original DOT code built on the library's machinery: L-BFGS-HI (incomplete
 // Cholesky initial inverse) and GSDD (Gauss–Seidel subdomain-preconditioned gradient descent).
 #include <doctest/doctest.h>
 

@@ -1,5 +1,5 @@
-// ADMM-PD (problems/elastodynamics/admm_pd.hpp) and the other reference §4 baselines (lbfgs-hi,
-// gsdd) on elastodynamics scenes.
+// ADMM-PD (problems/elastodynamics/admm_pd.hpp) and the other baselines of the original DOT code
+// (lbfgs-hi, gsdd) on elastodynamics scenes.
 #include <doctest/doctest.h>
 
 #include "scene_fixtures.hpp"
@@ -23,7 +23,7 @@ void check_local_step(const Model& model, double K) {
   std::uniform_real_distribution<double> u(0.3, 1.8);
   AdmmPdOptions tight;
   tight.local_tolerance = 1e-14;
-  const AdmmPdOptions loose;  // the reference's 1e-3·α
+  const AdmmPdOptions loose;  // the original's: relative local energy change < 1e-3·α
   auto f = [&](const isotropic::Vec<d>& s, const isotropic::Vec<d>& sy) {
     return model.template psi<d>(s) + 0.5 * K * (s - sy).squaredNorm();
   };
@@ -41,7 +41,7 @@ void check_local_step(const Model& model, double K) {
     const isotropic::Vec<d> grad = model.template dpsi<d>(s) + K * (s - sy);
     CHECK(grad.norm() <= 1e-8 * K * (1.0 + sy.norm()));
     CHECK(f(s, sy) <= f(sy, sy));
-    // The reference's loose stopping rule lands close to it.
+    // The original's loose stopping rule lands close to it.
     const isotropic::Vec<d> s_loose = admm_pd_local_singular_values<Model, d>(model, sy, K, loose);
     CHECK(f(s_loose, sy) <= f(sy, sy));
     CHECK((s_loose - s).norm() <= 1e-2 * (1.0 + s.norm()));
@@ -158,7 +158,7 @@ TEST_CASE("ADMM-PD approaches the PN solution of the same time step") {
       CHECK(error <= 1e-3);                 // positions (the grid is 1 m wide)
       CHECK(error <= 1e-2 * displacement);  // and relative to the step's motion
       // The gradient norm falls by orders of magnitude, if not monotonically. (With the
-      // reference's inexact z-updates, 1e-3·α relative local energy change, ADMM-PD stalls at a
+      // original's inexact z-updates, 1e-3·α relative local energy change, ADMM-PD stalls at a
       // biased fixed point: ‖∇E‖ ≈ 3e-3 ‖∇E₀‖ on `hang`, step 16. Exact local solves converge,
       // see the next test.)
       CHECK(sum.final_gradient_norm < 1e-2 * sum.initial_gradient_norm);

@@ -55,7 +55,7 @@ TEST_CASE("a short bunny5K twist-stretch-squash meets the CN target at every fra
       CHECK(r.converged);
       CHECK(r.grad_norm <= r.target);
       CHECK(std::isfinite(r.grad_norm));
-      CHECK(r.target == doctest::Approx(5.25e-3).epsilon(0.01));  // reference §3.5: bunny5K 5.25e-3
+      CHECK(r.target == doctest::Approx(5.25e-3).epsilon(0.01));  // the original's target
     }
     CHECK(sim->positions().allFinite());
   }

@@ -1,7 +1,7 @@
-// Physical and reference properties of the models: stress-free rest states, ‖C‖_F² closed forms
-// (dot-reference §3.5), Smith's SNH re-parametrisation, symmetric Dirichlet's minimum, the
-// analytic eigensystems of distortion-reference §a.3, DOT's FCR/SNH formulas (§2.2–2.4), and
-// parameter validation.
+// Physical and reference properties of the models: stress-free rest states, the closed forms of
+// ‖C‖_F² in DOT's characteristic-norm target, Smith's SNH re-parametrisation, symmetric
+// Dirichlet's minimum, the analytic eigensystems (Smith, de Goes & Kim 2019), DOT's FCR/SNH
+// formulas and PSD projection, and parameter validation.
 
 #include <doctest/doctest.h>
 
@@ -109,7 +109,7 @@ TEST_CASE("rest tangent Frobenius norms: dot-reference closed forms") {
     CHECK(SimplexEnergy<FixedCorotational, 3>::rest_tangent_frobenius_sq(fcr) ==
           doctest::Approx(24 * mu * mu + 12 * mu * lambda + 9 * lambda * lambda));
   }
-  // Distortion energies: SD's rest σ-Hessian is 8 on every non-rotational mode (§a.3).
+  // Distortion energies: SD's rest σ-Hessian is 8 on every non-rotational mode.
   CHECK(rest_tangent_frobenius_sq<2>(SymmetricDirichlet{}) == doctest::Approx(3 * 64.0));
   CHECK(rest_tangent_frobenius_sq<3>(SymmetricDirichlet{}) == doctest::Approx(6 * 64.0));
   CHECK(rest_tangent_frobenius_sq<2>(Arap{}) == doctest::Approx(3 * 4.0));

@@ -10,8 +10,8 @@
 /// lower-triangular matrix on the subdomain's DOFs. The extraction pattern and the gather map
 /// (local value → global value index) are computed once; each refresh is a parallel copy. For
 /// DOT's lagged Hessian this is exactly the matrix the original assembles from the subdomain's
-/// element blocks plus the missing mass and missing element blocks of its interface nodes
-/// (reference §3.2), obtained without evaluating any element twice.
+/// element blocks plus the missing mass and missing element blocks of its interface nodes,
+/// obtained without evaluating any element twice.
 
 #include "dd_opt/decomposition/partitioner.hpp"
 #include "dd_opt/parallel/shared_memory_backend.hpp"

@@ -18,7 +18,7 @@
 /// matrices, and all subdomains are factorized in parallel (symbolic analysis only the first
 /// time: the pattern never changes, also not when the fixed set does). Per iteration: one
 /// parallel round of back-solves. The global lagged H also gives the line search's first step
-/// α₀ = clamp(−gᵀp / pᵀHp, 0.1, 1) (reference §3.6).
+/// α₀ = clamp(−gᵀp / pᵀHp, 0.1, 1), as in the original DOT code.
 ///
 /// With one subdomain, DOT is L-BFGS-H. With a node partition (no overlap) it is L-BFGS-JH
 /// (block Jacobi).

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// L-BFGS-HI's initial inverse Hessian (reference §4): an incomplete Cholesky factor of the
-/// lagged, PSD-projected Hessian.
+/// L-BFGS-HI's initial inverse Hessian (a baseline of the original DOT code): an incomplete
+/// Cholesky factor of the lagged, PSD-projected Hessian.
 ///
 ///     H₀⁻¹ q = (S⁻¹ L Lᵀ S⁻¹)⁻¹ q      with  L Lᵀ ≈ S H S  (S = diagonal scaling, AMD ordering)
 ///

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// GSDD (reference §4): multiplicative (Gauss–Seidel) block-preconditioned gradient descent
-/// over DOT's overlapping decomposition, with DOT's lagged subdomain matrices Hᵢ = Pᵢ H Pᵢᵀ.
+/// GSDD (a baseline of the original DOT code): multiplicative (Gauss–Seidel) block-preconditioned
+/// gradient descent over DOT's overlapping decomposition, with DOT's lagged subdomain matrices
+/// Hᵢ = Pᵢ H Pᵢᵀ.
 ///
 /// One iteration is one **sweep** over the subdomains in order i = 0, 1, …:
 ///
@@ -21,9 +22,10 @@
 ///   original extracts a local gradient per subdomain from the subdomain's elements and those
 ///   touching its interface, which gives the same gᵢ. The line search evaluates the full
 ///   energy, as in the original.
-/// * Bug 16 of the reference is fixed: a subdomain whose line search fails (or whose restricted
-///   gradient is zero, so it has no descent direction) is **skipped**, and the sweep continues
-///   with the next subdomain. The solve stops with `kLineSearchFailed` only if a whole sweep
+/// * Once one subdomain's line search fails, the original skips the line searches of all later
+///   subdomains. Here a subdomain whose line search fails (or whose restricted gradient is
+///   zero, so it has no descent direction) is **skipped**, and the sweep continues with the
+///   next subdomain. The solve stops with `kLineSearchFailed` only if a whole sweep
 ///   accepts no step at all.
 ///
 /// Stopping, records and summary are those of every other solver (solve_book.hpp): the same
@@ -147,7 +149,7 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
       for (Index dof : dofs) p[dof] = 0.0;
       if (!ls.ok()) {
         (ls.status == LineSearchStatus::kNotDescent ? no_direction : failed) += 1;
-        continue;  // skip this subdomain, go on with the sweep (bug 16 fixed)
+        continue;  // skip this subdomain, go on with the sweep (the original takes no further step)
       }
       double f_new;
       {

@@ -171,7 +171,7 @@ AnimationScript AnimationScript::create(ScriptKind kind, const Eigen::MatrixXd& 
       set_turning(0.8, 0.4);
       break;
     case ScriptKind::kBend: {
-      // Pivots: the highest-index node of each slab (reference §5, §9.22); they stay fixed.
+      // Pivots: the highest-index node of each slab, as in the original; they stay fixed.
       const double omega[2] = {-0.05 * kPi, 0.05 * kPi};
       const std::vector<Index>* borders[2] = {&s.left_, &s.right_};
       for (int b = 0; b < 2; ++b) {

@@ -14,7 +14,8 @@ namespace dd_opt::elastodynamics {
 namespace {
 
 /// The original's `timeStepper` names and our methods (each one of methods(), scene.hpp; a test
-/// checks it). ADMMPD, not a method of the original, is its misspelt ADMM (reference §9.5).
+/// checks it). ADMMPD, not a method of the original (which then silently runs Newton), is its
+/// misspelt ADMM.
 struct DotStepper {
   std::string_view original;
   std::string_view method;
@@ -167,7 +168,7 @@ void Importer::time_stepper(const Line& l, Scene& s) {
   s.solver.method = std::string(method);
   const bool dd = method_uses_subdomains(method);
   const bool admm_pd = method == "admm-pd";
-  // The original caps ADMM-DD at 1000 ADMM iterations per time step (reference §4).
+  // The original caps ADMM-DD at 1000 ADMM iterations per time step.
   if (method == "admm-dd") s.solver.max_iterations = 1000;
   if (!dd && !admm_pd) {
     if (l.tokens.size() > 2) fail(l.number, "timeStepper " + name + " takes no values");
@@ -220,7 +221,7 @@ Scene Importer::run(std::string_view text) {
   const auto lines = split_lines(text);
 
   Scene s;
-  // The original's defaults (reference §6.1), where they differ from ours.
+  // The original's defaults, where they differ from ours.
   s.name = std::filesystem::path(source_).stem().string();
   s.material.model = MaterialModel::kSNH;
   s.material.snh_parametrization = SnhParametrization::kOriginal;

@@ -117,7 +117,7 @@ class SimulationImpl final : public Simulation {
     v_.setZero(x_.size());
     dx_elastic_.setZero(x_.size());
     apply_fixed_set();
-    // CN target (reference §3.5): element 0's material, (n − 1)/n, h⁴.
+    // CN target as the original computes it: element 0's material, (n − 1)/n, h⁴.
     CharacteristicNormInputs cn;
     cn.stiffness_scale_sq = isotropic::rest_tangent_frobenius_sq<d>(model_);
     cn.geometry_scale_sq = mesh::opposite_facet_norm_sq(rest_, elements_);
@@ -310,7 +310,7 @@ class SimulationImpl final : public Simulation {
   void warm_start(const Eigen::VectorXd& x_n, const Eigen::VectorXd& x_tilde) {
     const auto& fixed = objective_.fixed_dofs();
     Eigen::VectorXd delta = Eigen::VectorXd::Zero(x_.size());
-    // ADMM-PD always starts from x̃ (WarmStart::kPredictor), as in the original (reference §4).
+    // ADMM-PD always starts from x̃ (WarmStart::kPredictor), as in the original.
     switch (scene_.solver.method == "admm-pd" ? WarmStart::kPredictor : scene_.warm_start.get()) {
       case WarmStart::kPrevious: break;
       case WarmStart::kExplicitEuler: delta = h_ * v_; break;
@@ -346,7 +346,7 @@ class SimulationImpl final : public Simulation {
     return A;
   }
 
-  /// Each subdomain's lumped mass from its own elements only (reference §3.1), at its nodes:
+  /// Each subdomain's lumped mass from its own elements only (as in the original), at its nodes:
   /// ADMM-DD's local inertia. The lumped mass is a sum of per-element shares, so these add up to
   /// the global masses.
   std::vector<Eigen::VectorXd> partial_masses(const Decomposition& dec) const {

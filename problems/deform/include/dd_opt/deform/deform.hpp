@@ -24,8 +24,8 @@
 ///   state is solved to `increment_tolerance`, and the next increment starts from there with
 ///   the same length (twice that length when this one needed no halving). The last one (s = 1) is solved to `tolerance`. `DeformResult::increments`
 ///   counts the solves (1 = the handles went straight to their targets).
-/// * **Stopping** (every method alike): DOT's characteristic norm with h = 1 (distortion
-///   reference §e), ‖∇E_free‖₂ ≤ tol · ‖∂²Ψ/∂F²(I)‖_F · ‖ℓ‖₂ · √((n − n_handles)/n), ℓ_v the
+/// * **Stopping** (every method alike): DOT's characteristic norm with h = 1 (no inertia term),
+///   ‖∇E_free‖₂ ≤ tol · ‖∂²Ψ/∂F²(I)‖_F · ‖ℓ‖₂ · √((n − n_handles)/n), ℓ_v the
 ///   total measure of the facets opposite v in its elements.
 /// * **Methods**: every name of `MethodRegistry::with_defaults()` (dot, pn, lbfgs, lbfgs-h,
 ///   lbfgs-hi, lbfgs-jh, lbfgs-pd, gsdd, and aqp where the library has it). `lbfgs-pd` (and aqp)

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// ADMM-DD (reference §4, the DOT authors' "initial trial"): consensus ADMM on DOT's overlapping
-/// decomposition, for one backward-Euler time step of the elastodynamics objective
+/// ADMM-DD (the DOT authors' "initial trial", shipped with the original DOT code): consensus
+/// ADMM on DOT's overlapping decomposition, for one backward-Euler time step of the
+/// elastodynamics objective
 ///
 ///     E(x) = ½ Σ_v m_v ‖x_v − x̃_v‖² + Σₑ aₑ Ψ(Fₑ(x)),      aₑ = h² Vₑ.
 ///
@@ -16,7 +17,7 @@
 ///
 ///     Lᵢ(xᵢ) = Eᵢ(xᵢ) + ½ rᵢᵀ Wᵢ rᵢ,      rᵢ = xᵢ|Γᵢ − z|Γᵢ + uᵢ,
 ///
-/// with the general-matrix weight Wᵢ = Kᵢ of reference §3.2: the missing mass mᵥ − mᵥⁱ on every
+/// with the general-matrix weight Wᵢ = Kᵢ of the original: the missing mass mᵥ − mᵥⁱ on every
 /// free interface node plus the projected Hessian blocks of the elements *not* in Eᵢ restricted
 /// to pairs of Sᵢ's free interface nodes. (Kᵢ = Hᵢ − Hᵢ^local: the principal submatrix of the
 /// global projected Hessian on Sᵢ minus the subdomain's own part, so Hᵢ^local + Kᵢ is DOT's
@@ -54,7 +55,7 @@
 /// energies as `line_search`; the global convergence test as `gradient`.
 ///
 /// Differences from the original: the original only runs in a non-SIMD build (it exits
-/// otherwise, reference §9.24); here it runs in every build. Its `inexactSolve` flag is inert
+/// otherwise); here it runs in every build. Its `inexactSolve` flag is inert
 /// with one local step and has no counterpart.
 
 #include "dd_opt/decomposition/decomposition.hpp"

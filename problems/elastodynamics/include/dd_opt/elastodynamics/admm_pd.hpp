@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// ADMM-PD (Overby et al. 2017, "ADMM ⊇ Projective Dynamics"; reference §4) for one
-/// backward-Euler time step of the elastodynamics objective
+/// ADMM-PD (Overby et al. 2017, "ADMM ⊇ Projective Dynamics"; a baseline of the original DOT
+/// code) for one backward-Euler time step of the elastodynamics objective
 ///
 ///     E(x) = ½ Σᵢ mᵢ ‖xᵢ − x̃ᵢ‖² + Σₑ aₑ Ψ(Fₑ(x)),      aₑ = h² Vₑ,
 ///

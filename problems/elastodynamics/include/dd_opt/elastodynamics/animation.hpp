@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Animation scripts: which nodes are Dirichlet handles and how they move, step by step
-/// (the original DOT code's `AnimScripter`, reference §5). See docs/scene-format.md.
+/// (the original DOT code's `AnimScripter`). See docs/scene-format.md.
 ///
 /// Contract with the time stepper (one script object per simulation):
 ///
@@ -17,7 +17,8 @@
 ///       v = (x − x_n) / h;
 ///     }
 ///
-/// `step` is called exactly once per solved step (never after the last solve; reference §9.25).
+/// `step` is called exactly once per solved step, never after the last solve (the original also
+/// moves the handles on its final, unsolved call).
 /// The solver must not move fixed nodes; `step` writes the handles' prescribed positions
 /// (computed from the handles' positions after `initialize`, their accumulated translation and
 /// rotation), so the prescribed positions are met exactly and do not drift.
@@ -36,7 +37,7 @@
 
 namespace dd_opt::elastodynamics {
 
-/// The animation scripts of reference §5, by the names the original scripts use.
+/// The animation scripts of the original DOT code, by the names the original scripts use.
 enum class ScriptKind {
   kNull,            ///< "null": node 0 pinned, nothing moves
   kScaleF,          ///< "scaleF": initial positions scaled by 1.5 about the origin, nothing fixed
@@ -80,7 +81,7 @@ struct HandleGroup {
 
 /// Options of AnimationScript::create.
 struct AnimationOptions {
-  /// Width of the border slabs as a fraction of the x-extent (reference §5.1); must be in
+  /// Width of the border slabs as a fraction of the x-extent, as in the original; must be in
   /// (0, 0.5). Ignored by null, scaleF, rubberBandPull, onepoint, random and fall.
   double handle_ratio = 0.01;
   /// Seed of the `random` script (std::mt19937_64; the original used an unseeded RNG).
@@ -112,9 +113,9 @@ class AnimationScript {
   void initialize(Eigen::MatrixXd& positions);
 
   /// Moves the handle nodes of `positions` by one step of length `dt` (> 0), after first applying
-  /// the turning / release checks on the pre-move positions (reference §5). Free nodes are not
-  /// touched. Returns true when the fixed set changed in this call (only the rubberBandPull
-  /// release does that); fixed_nodes() then returns the new set.
+  /// the turning / release checks on the pre-move positions, as the original does. Free nodes
+  /// are not touched. Returns true when the fixed set changed in this call (only the
+  /// rubberBandPull release does that); fixed_nodes() then returns the new set.
   bool step(Eigen::MatrixXd& positions, double dt);
 
   /// The current Dirichlet set, increasing node index, no duplicates.
@@ -123,11 +124,11 @@ class AnimationScript {
   std::vector<char> fixed_mask() const;
 
   /// How many nodes are pinned only because the original Mesh constructor pins node 0 and this
-  /// script does not clear it: 1 for null, onepoint and random, 0 otherwise (reference §1.6).
+  /// script does not clear it: 1 for null, onepoint and random, 0 otherwise.
   Index num_default_fixed_nodes() const;
   /// The fixed-node count the original uses in its CN target factor (n − n_fix)/n: always 1,
   /// whatever the script, because the CN is computed on the un-scripted mesh whose fixed set is
-  /// {0} (reference §3.5). Use this to reproduce the original's thresholds exactly.
+  /// {0}. Use this to reproduce the original's thresholds exactly.
   static constexpr Index kReferenceCnFixedNodes = 1;
 
   ScriptKind kind() const { return kind_; }
@@ -150,7 +151,7 @@ class AnimationScript {
   /// Relative tolerance of the turning and release tests: a threshold counts as reached when the
   /// turning node is within `kTurnTolerance · |v_x| · dt` of it (so that e.g. LTSS turns after
   /// exactly 40 steps and RBP releases after exactly 80 steps at h = 0.025, instead of one step
-  /// late through accumulated rounding; the original compares exactly, reference §9.20).
+  /// late through accumulated rounding; the original compares exactly).
   static constexpr double kTurnTolerance = 1e-6;
 
  private:

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Importer for the original DOT code's text scripts (`key values…` per line, reference §6.1).
+/// Importer for the original DOT code's text scripts (`key values…` per line, any order).
 /// The keys, defaults and the bugs fixed on import are listed in docs/scene-format.md.
 
 #include "dd_opt/elastodynamics/scene.hpp"
@@ -14,8 +14,8 @@ namespace dd_opt::elastodynamics {
 
 /// Maps an original `timeStepper` name to ours: DOT→dot, Newton→pn, LBFGS→lbfgs-pd, LBFGSH→lbfgs-h,
 /// LBFGSHI→lbfgs-hi, LBFGSJH→lbfgs-jh, GSDD→gsdd, ADMM→admm-pd, ADMMDD→admm-dd, and the misspelt
-/// ADMMPD→admm-pd (reference §9.5). Returns an empty view for an unknown name.
-/// Each maps to one of methods() (scene.hpp).
+/// ADMMPD→admm-pd (the original does not know ADMMPD and silently runs Newton). Returns an
+/// empty view for an unknown name. Each maps to one of methods() (scene.hpp).
 std::string_view method_from_dot_stepper(std::string_view stepper);
 /// The `timeStepper` names method_from_dot_stepper knows (ADMMPD included).
 std::vector<std::string_view> dot_stepper_names();

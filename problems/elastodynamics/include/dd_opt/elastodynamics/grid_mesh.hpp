@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The 2D procedural grid of the original DOT code (`shape grid`, reference §7): the rest mesh
+/// The 2D procedural grid of the original DOT code (`shape grid`): the rest mesh
 /// of a scene whose /mesh/grid is set (docs/scene-format.md, "The 2D grid").
 
 #include "dd_opt/core/types.hpp"
@@ -11,7 +11,7 @@
 
 namespace dd_opt::elastodynamics {
 
-/// The 2D procedural grid of the original (`shape grid`, §7).
+/// The 2D procedural grid of the original (`shape grid`).
 ///
 /// Rule: c = ⌊√(resolution / 2)⌋ cells per side (resolution is the target triangle count; at
 /// least 1 cell), (c+1)² nodes, 2c² triangles; resolution 1000 → 22 cells, 23 × 23 nodes, 968
@@ -24,7 +24,7 @@ struct GridMesh {
   Eigen::MatrixXi triangles;  ///< 2c² × 3, counter-clockwise, 0-based
   int cells_per_side = 0;
   int nodes_per_side() const { return cells_per_side + 1; }
-  /// First / last grid column, bottom to top (the 2D scripts' borders, reference §5.1).
+  /// First / last grid column, bottom to top (the original's 2D scripts use them as borders).
   std::vector<Index> left_column() const;
   std::vector<Index> right_column() const;
 };

@@ -34,7 +34,8 @@ class SceneError : public std::runtime_error {
 enum class MaterialModel { kFCR, kSNH };
 /// How SNH turns (E, ν) into its parameters: kSmith applies Smith et al.'s λ ← λ + μ so the
 /// linearised material matches (E, ν); kOriginal uses the Lamé parameters unchanged as the
-/// original DOT code does (its SNH then behaves like ν_eff ≈ 0.325 for ν = 0.4; §2.3, §9.10).
+/// original DOT code does (its SNH then has the linearised first Lamé constant λ − μ and
+/// behaves like ν_eff ≈ 0.325 for ν = 0.4).
 enum class SnhParametrization { kSmith, kOriginal };
 
 std::string_view to_string(MaterialModel m);              ///< "FCR" | "SNH"
@@ -64,7 +65,7 @@ bool method_uses_subdomains(std::string_view method);
 /// `unknown method "NAME" (known: dot, pn, ...)`, the names of method_names().
 std::string unknown_method_message(std::string_view method);
 
-/// The initial guess of each time step's solve (reference §1.5), from the last positions xⁿ, the
+/// The initial guess of each time step's solve, from the last positions xⁿ, the
 /// velocities vⁿ, the predictor x̃ = xⁿ + h vⁿ + h² g and the last step's elastic displacement
 /// Δx_elastic = xⁿ − x̃ⁿ⁻¹ (what the solve added to its own predictor). Fixed nodes always start
 /// at the script's positions. The numbers are the original DOT code's `warmStart` integers.
@@ -135,7 +136,7 @@ struct TimeSettings {
 };
 
 /// frames for a duration: ⌊duration/dt⌋, except that a quotient within 1e-9 (relative) of an
-/// integer rounds to it (the original truncates int(duration/dt), §9.21).
+/// integer rounds to it (the original truncates int(duration/dt)).
 int frames_from_duration(double duration, double dt);
 
 struct Gravity {
@@ -171,7 +172,7 @@ struct SolverSettings {
 };
 
 struct Tolerance {
-  double cn = 1e-5;              ///< characteristic-norm tolerance (reference §3.5)
+  double cn = 1e-5;              ///< characteristic-norm tolerance (DOT's "1e-5 CN" default)
   std::vector<double> per_step;  ///< optional: step k uses per_step[k], later steps the last entry
   /// The tolerance of time step k (0-based).
   double for_step(int step) const;
@@ -197,7 +198,7 @@ struct Scene {
   TimeSettings time;
   Gravity gravity;
   ScriptSettings script;
-  WarmStartSetting warm_start = WarmStart::kPredictor;  ///< reference §1.5; JSON: a name or 0..5
+  WarmStartSetting warm_start = WarmStart::kPredictor;  ///< as the original; JSON: name or 0..5
   SolverSettings solver;
   Tolerance tolerance;
   OutputSettings output;
@@ -250,7 +251,7 @@ nlohmann::json to_json(const Scene& scene);
 /// Writes to_json(scene) with 2-space indentation. Throws SceneError if the file cannot be written.
 void save_scene_json(const Scene& scene, const std::filesystem::path& path);
 
-/// The reference's geometry preprocessing (§1.1) on rest positions (n × d): rotate about the
+/// The original DOT code's geometry preprocessing on rest positions (n × d): rotate about the
 /// axis through the origin (3D; in 2D only a rotation about ±z is allowed), scale uniformly so
 /// the largest bbox extent equals `size`, then translate the bbox minimum to the origin.
 void normalize_rest_positions(Eigen::MatrixXd& positions, const std::optional<Rotation>& rotation, double size);

@@ -2,15 +2,16 @@
 /// @file
 /// Backward-Euler elastodynamics on tetrahedra (3D) or triangles (2D).
 ///
-/// Each time step minimizes the incremental potential scaled by h² (dot-reference §1.4)
+/// Each time step minimizes the incremental potential scaled by h², as the original DOT code does,
 ///
 ///     E(x) = ½ Σᵢ mᵢ ‖xᵢ − x̃ᵢ‖² + h² Σₑ Vₑ Ψ(Fₑ(x)),      x̃ = xⁿ + h vⁿ + h² g,
 ///
 /// with lumped masses mᵢ, rest volumes Vₑ = |det Dₘ|/d!, Fixed Corotational or Stable
 /// Neo-Hookean Ψ, and the animation script's handles as fixed DOFs. The minimization uses any
 /// method of the library's registry (DOT, PN, L-BFGS-H, L-BFGS-PD, L-BFGS-JH, L-BFGS) or of
-/// the two registered here (ADMM-PD, ADMM-DD) and stops
-/// on DOT's characteristic-norm target (§3.5).
+/// the two registered here (ADMM-PD, ADMM-DD) and stops on DOT's characteristic-norm target
+/// ‖∇E‖ ≤ tol · h² · ‖∂²Ψ/∂F²(I)‖_F · ‖l‖ · √((n − 1)/n), l_v the summed measure of the facets
+/// opposite node v on the rest mesh.
 
 #include "dd_opt/elastodynamics/animation.hpp"
 #include "dd_opt/elastodynamics/scene.hpp"

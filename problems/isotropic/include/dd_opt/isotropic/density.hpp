@@ -2,7 +2,7 @@
 /// @file
 /// Energy density Ψ(F) of an isotropic model, its first Piola–Kirchhoff stress P = ∂Ψ/∂F, and
 /// ∂P/∂F = ∂²Ψ/∂F², exact or PSD-projected, through the signed SVD F = U diag(σ) Vᵀ
-/// (dot-reference §2.4, distortion-reference §a.3).
+/// (the analytic eigensystem of Teran et al. 2005 and Smith, de Goes & Kim 2019).
 ///
 /// **Eigensystem.** In the rotated frame δΣ̂ = Uᵀ δF V, ∂²Ψ/∂F² is block diagonal:
 /// * the d×d *scaling* block ∂²ψ̂/∂σ² acting on diag(δΣ̂);
@@ -218,7 +218,7 @@ double density_derivatives(const Model& model, const Mat<d>& F, std::type_identi
 }
 
 /// ‖∂²Ψ/∂F²(I)‖_F², the squared Frobenius norm of the exact rest tangent (the ‖C‖_F² of DOT's
-/// characteristic-norm stopping criterion, dot-reference §3.5), for dimension d.
+/// characteristic-norm stopping criterion), for dimension d.
 template <int d, class Model>
   requires IsotropicModel<Model, d>
 double rest_tangent_frobenius_sq(const Model& model) {

@@ -1,11 +1,11 @@
 #pragma once
 /// @file
-/// Distortion energies for UV parameterization and 2D/3D deformation (distortion-reference §a):
+/// Distortion energies for UV parameterization and 2D/3D deformation:
 /// symmetric Dirichlet, ARAP, MIPS, AMIPS and BCQN's "conformal".
 ///
 /// All except ARAP are barriers: `kNeedsPositiveDeterminant = true`, Ψ = +∞ for det F ≤ 0, and
-/// their σ-functions are only called with every σ > 0. Their flip/twist eigenvalues are the
-/// reference's closed forms (§a.3), so nothing is evaluated as a difference quotient.
+/// their σ-functions are only called with every σ > 0. Their flip/twist eigenvalues are written
+/// in closed form, so nothing is evaluated as a difference quotient.
 ///
 /// Values are per unit rest measure, un-normalised (the minimum of 2D symmetric Dirichlet is 4).
 

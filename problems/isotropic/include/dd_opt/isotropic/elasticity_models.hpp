@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// Hyperelastic models: Fixed Corotational and Stable Neo-Hookean for elastodynamics
-/// (dot-reference §2.2, §2.3), the barrier neo-Hookean for deformation, and the Lamé
+/// Hyperelastic models: Fixed Corotational and Stable Neo-Hookean for elastodynamics (in the
+/// forms of the original DOT code), the barrier neo-Hookean for deformation, and the Lamé
 /// parameters from Young's modulus and Poisson ratio.
 ///
 /// FCR and SNH are finite for inverted elements (`kNeedsPositiveDeterminant = false`), are
@@ -35,7 +35,7 @@ inline LameParameters lame_from_young_poisson(double youngs_modulus, double pois
   return {E / (2.0 * (1.0 + nu)), E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))};
 }
 
-/// Fixed Corotational (Stomakhin et al. 2012), dot-reference §2.2:
+/// Fixed Corotational (Stomakhin et al. 2012), as in the original DOT code:
 ///
 ///     Ψ = μ Σ (σ_i − 1)² + (λ/2)(J − 1)²,    P = 2μ(F − R) + λ(J − 1) cof F.
 ///
@@ -89,8 +89,8 @@ enum class SnhParametrization {
   kOriginal,
 };
 
-/// Stable Neo-Hookean (Smith et al. 2018), the variant without the log term that DOT compiles
-/// (dot-reference §2.3), with α = 1 + μ/λ:
+/// Stable Neo-Hookean (Smith et al. 2018), the variant without the log term that DOT compiles,
+/// with α = 1 + μ/λ:
 ///
 ///     Ψ = ½ [ μ (Σ σ_i² − d) + λ (J − α)² ],    P = μ F + λ (J − α) cof F.
 ///

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Largest non-inverting step of a simplex (Smith & Schaefer 2015; distortion-reference §d).
+/// Largest non-inverting step of a simplex (Smith & Schaefer 2015).
 ///
 /// Along x + t·dx the signed measure of a simplex, det(E + tQ) (E, Q the edge matrices of x and
 /// dx), is a polynomial of degree ≤ d in t. `max_non_inverting_step` returns the first t > 0 at

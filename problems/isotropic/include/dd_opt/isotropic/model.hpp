@@ -14,12 +14,12 @@
 /// | `double flip_eigenvalue(int i, int j, const Vec<d>& s) const` | (ψ_i − ψ_j)/(σ_i − σ_j), in a closed form that stays accurate (and finite) as σ_i → σ_j |
 /// | `double twist_eigenvalue(int i, int j, const Vec<d>& s) const` | (ψ_i + ψ_j)/(σ_i + σ_j), closed form where one exists, otherwise with DOT's guard (`guarded_sum`) |
 ///
-/// **Naming.** Following Smith, de Goes & Kim 2019 and distortion-reference §a.3, the *flip*
-/// mode is the symmetric off-diagonal one, `U (e_i e_jᵀ + e_j e_iᵀ) Vᵀ / √2`, whose eigenvalue of
-/// ∂²Ψ/∂F² is the **difference** quotient; the *twist* mode is the antisymmetric one,
+/// **Naming.** Following Smith, de Goes & Kim 2019, the *flip* mode is the symmetric
+/// off-diagonal one, `U (e_i e_jᵀ + e_j e_iᵀ) Vᵀ / √2`, whose eigenvalue of ∂²Ψ/∂F² is the
+/// **difference** quotient; the *twist* mode is the antisymmetric one,
 /// `U (e_i e_jᵀ − e_j e_iᵀ) Vᵀ / √2` (an infinitesimal rotation at F = I), whose eigenvalue is the
 /// **sum** quotient. (DOT's code calls the difference quotient the "left coefficient" ×2 and the
-/// sum quotient 2r; dot-reference §2.4.)
+/// sum quotient 2r, r = (ψ_i + ψ_j) / (2(σ_i + σ_j)).)
 ///
 /// The signed SVD orders σ₀ ≥ σ₁ ≥ … ≥ |σ_{d−1}| with only the last one possibly negative, so
 /// σ_i + σ_j ≥ 0 for every pair, and it is small only near an inverted, collapsing pair.
@@ -51,7 +51,7 @@ inline constexpr std::array<std::pair<int, int>, kNumPairs<d>> kPairs = [] {
   return p;
 }();
 
-/// DOT's guard for sum quotients (dot-reference §2.4): σ_i + σ_j is replaced by 1e-6 when it is
+/// DOT's guard for sum quotients: σ_i + σ_j is replaced by 1e-6 when it is
 /// below 1e-6, so the (clamped) twist eigenvalue stays finite for an inverted, collapsing pair.
 inline constexpr double kSumQuotientGuard = 1e-6;
 inline double guarded_sum(double sigma_sum) { return sigma_sum < kSumQuotientGuard ? kSumQuotientGuard : sigma_sum; }

@@ -15,7 +15,7 @@
 
 namespace dd_opt::mesh {
 
-/// Border slabs along the first coordinate (the DOT reference §5.1): left = nodes with
+/// Border slabs along the first coordinate (the original DOT code's handles): left = nodes with
 /// x < x_min + r·Δx, right = nodes with x > x_max − r·Δx that are not left; both in increasing
 /// node index. Empty for an empty point set.
 std::pair<std::vector<Index>, std::vector<Index>> select_border_slabs(const Eigen::MatrixXd& rest_positions,

@@ -21,7 +21,7 @@
 /// second vertex's v coordinate is pinned. Every rigid motion class of maps meets this slice,
 /// so the minimum over the slice is the unconstrained minimum; the Hessian is non-singular on it.
 ///
-/// **Stopping** (characteristic norm, distortion-reference §e, the BCQN form): stop when
+/// **Stopping** (characteristic norm in the form of BCQN, Zhu, Bridson & Kaufman 2018): stop when
 /// ‖∇_free E‖₂ ≤ ε · κ · ‖ℓ‖₂, with ℓ_v the perimeter of v's one-ring on the 3D surface and κ the
 /// spectral norm of ψ's σ-Hessian at σ = 1 (8 for symmetric Dirichlet). The same test for every
 /// method.
