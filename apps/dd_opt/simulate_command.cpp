@@ -218,7 +218,7 @@ int run_simulate(const SimulateArgs& a) {
 }
 
 void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
-  cmd->add_option("--method", a.method, "solver: dot, pn, lbfgs-h, lbfgs-pd, lbfgs-jh, lbfgs-hi, gsdd, aqp, admm-pd, admm-dd, lbfgs");
+  cmd->add_option("--method", a.method, "solver (overrides the scene): " + join_names(elastodynamics::method_names()));
   cmd->add_option("--frames", a.frames, "number of time steps (overrides the scene)")->check(CLI::PositiveNumber);
   cmd->add_option("--out", a.out, "output directory (overrides the scene)");
   cmd->add_option("--threads", a.threads, "worker threads (default: all cores)")->check(CLI::PositiveNumber);

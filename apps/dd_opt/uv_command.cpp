@@ -189,9 +189,7 @@ void add_uv_command(CLI::App& app) {
   cmd->add_option("-o,--out", args.out, "output OBJ: the input's positions and faces with one vt per vertex")
       ->required();
   cmd->add_option("--energy", args.energy, "symmetric-dirichlet (sd, default), arap, mips, amips, conformal");
-  cmd->add_option("--method", args.method,
-                  "dot (default), pn, lbfgs, lbfgs-pd (Laplacian-initialized L-BFGS), lbfgs-h, lbfgs-hi, lbfgs-jh, "
-                  "gsdd, and any other method of the registry");
+  cmd->add_option("--method", args.method, "solver (default dot): " + join_names(uv::method_names()));
   cmd->add_option("--tolerance", args.tolerance, "CN tolerance: stop at |grad E| <= tol * kappa * |l| (default 1e-3)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-iterations", args.max_iterations, "iteration cap (default 20000)")->check(CLI::PositiveNumber);

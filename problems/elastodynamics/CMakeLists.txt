@@ -3,6 +3,8 @@
 add_library(dd_opt_elastodynamics STATIC
   src/scene.cpp
   src/grid_mesh.cpp
+  src/masses.cpp
+  src/warm_start.cpp
   src/dot_script.cpp
   src/animation.cpp
   src/simulation.cpp

@@ -46,6 +46,7 @@ namespace {
 
 using ceres_check::part;
 using dd_opt::elastodynamics::MaterialModel;
+using dd_opt::elastodynamics::WarmStart;
 
 constexpr int kNx = 4, kNy = 2, kNz = 2;
 constexpr double kSpacing = 0.25;  // the box is [0, 1] × [0, 0.5]²: already normalized (size 1)
@@ -242,7 +243,7 @@ dd_opt::elastodynamics::Scene make_scene(MaterialModel model, const std::string&
   s.gravity.vector = {0.0, kGravityY, 0.0};
   s.script.name = "twistnsns";
   s.script.handle_ratio = 0.01;
-  s.warm_start = 2;
+  s.warm_start = WarmStart::kPredictor;
   s.solver.method = method;
   s.solver.subdomains = 3;
   s.tolerance.cn = 1e-10;

@@ -206,7 +206,7 @@ TEST_CASE("GSDD with one subdomain is preconditioned gradient descent with the l
   MESSAGE("spring net 10x8, |g| <= 1e-8: gsdd with 1 subdomain = PGD, " << iterations << " iterations");
 }
 
-TEST_CASE("GSDD skips a subdomain whose line search fails and goes on with the sweep (reference bug 16)") {
+TEST_CASE("GSDD skips a subdomain whose line search fails and goes on with the sweep (the original skips every later subdomain)") {
   SpringNet net(12, 9);
   auto inner = make_problem(net);
   const ElementIncidence inc = incidence_of(net.springs, net.num_nodes());

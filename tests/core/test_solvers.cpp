@@ -131,7 +131,7 @@ TEST_CASE("the callback can stop a solve, and invalid options are reported") {
   CHECK(s.to_json()["termination"] == "invalid_options");
 }
 
-TEST_CASE("characteristic-norm target follows the reference formula") {
+TEST_CASE("characteristic-norm target is tol² · stiffness · geometry · (n − n_fixed)/n · (Σa)² · h⁴") {
   CharacteristicNormInputs in;
   in.tolerance = 1e-5;
   in.stiffness_scale_sq = 9.0;

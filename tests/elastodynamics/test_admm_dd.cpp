@@ -6,6 +6,7 @@
 
 #include "dd_opt/decomposition/decomposition.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
+#include "dd_opt/elastodynamics/masses.hpp"
 #include "dd_opt/elastodynamics/admm_dd.hpp"
 #include "dd_opt/elastodynamics/simulate.hpp"
 #include "dd_opt/elastodynamics/simulation.hpp"

@@ -4,6 +4,7 @@
 
 #include "scene_fixtures.hpp"
 
+#include "dd_opt/elastodynamics/masses.hpp"
 #include "dd_opt/elastodynamics/admm_pd.hpp"
 #include "dd_opt/elastodynamics/simulate.hpp"
 #include "dd_opt/elastodynamics/simulation.hpp"
@@ -97,7 +98,7 @@ TEST_CASE("ADMM-PD forces warm start 2") {
   // Free fall without handles: the predictor x̃ is the exact solution, so a solve that starts
   // from it (warm start 2) starts at a zero gradient, one from xⁿ (warm start 0) does not.
   Scene fall = test_support::grid_scene("fall", "admm-pd");
-  fall.warm_start = 0;
+  fall.warm_start = WarmStart::kPrevious;
   fall.solver.max_iterations = 20;
   Scene fall_pn = fall;
   fall_pn.solver.method = "pn";
@@ -113,7 +114,7 @@ TEST_CASE("ADMM-PD forces warm start 2") {
   Scene a = test_support::grid_scene("stretch", "admm-pd");
   a.solver.max_iterations = 20;
   Scene b = a;
-  b.warm_start = 0;
+  b.warm_start = WarmStart::kPrevious;
   auto sa = test_support::make_simulation(a), sb = test_support::make_simulation(b);
   for (int k = 0; k < 2; ++k) {
     sa->step();
@@ -167,7 +168,7 @@ TEST_CASE("ADMM-PD approaches the PN solution of the same time step") {
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("ADMM-PD with exact local solves converges to the PN minimum; with the reference's rule it gets close") {
+TEST_CASE("ADMM-PD with exact local solves converges to the PN minimum; with the original's 1e-3·α local rule it gets close") {
   // One strongly stretched step of a 2D grid, its left column fixed, built directly.
   using Model = isotropic::FixedCorotational;
   const GridMesh grid = make_grid_mesh(200, 1.0);

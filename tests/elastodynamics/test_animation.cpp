@@ -109,7 +109,7 @@ TEST_CASE("border slabs: x < xmin + r dx (left), x > xmax - r dx (right), increa
   CHECK(s.turning_node() == -1);
 }
 
-TEST_CASE("handle counts on the shipped meshes match the reference (section 5.1)") {
+TEST_CASE("border-slab handle counts on the shared meshes equal the original DOT code's") {
   const fs::path tet = fs::path(DD_OPT_SHARED_DATA_DIR) / "tet";
   REQUIRE_MESSAGE(fs::is_directory(tet), "shared data missing: " << tet.string() << " (DD_OPT_SHARED_DATA_DIR)");
   struct Case {

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include "dd_opt/initial_inverse/decomposed_inverse.hpp"
+#include "dd_opt/elastodynamics/masses.hpp"
 #include "dd_opt/elastodynamics/admm_pd.hpp"
 #include "dd_opt/elastodynamics/simulate.hpp"
 

@@ -543,7 +543,7 @@ TEST_CASE("validate() names the field") {
   t.script.handle_ratio = 0.5;
   CHECK(contains(first_error(t), "/script/handle_ratio"));
   t = s;
-  t.warm_start = 6;
+  t.warm_start = static_cast<WarmStart>(6);  // not a WarmStart: validation must name it
   CHECK(contains(first_error(t), "/warm_start"));
   t = s;
   t.material.young = 0;
@@ -731,9 +731,5 @@ TEST_CASE("warm starts: named in JSON (integers accepted), the original's intege
                        doctest::Contains("/warm_start"), SceneError);
   CHECK_THROWS_WITH_AS(scene_from_json_text(R"({"mesh": {"path": "m.msh"}, "warm_start": 6})"),
                        doctest::Contains("/warm_start"), SceneError);
-  // The former integer field's assignments still compile and mean the original's numbers.
-  Scene s;
-  s.warm_start = 0;
-  CHECK(s.warm_start == WarmStart::kPrevious);
   CHECK(Scene{}.warm_start == WarmStart::kPredictor);
 }

@@ -2,6 +2,7 @@
 
 #include "scene_fixtures.hpp"
 
+#include "dd_opt/elastodynamics/masses.hpp"
 #include "dd_opt/elastodynamics/simulate.hpp"
 #include "dd_opt/elastodynamics/simulation.hpp"
 

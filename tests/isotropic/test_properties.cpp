@@ -98,7 +98,7 @@ TEST_CASE("FCR and SNH: rest (and any rotation) is stress free") {
   CHECK(density_value(snh, Mat<2>(Mat<2>::Identity())) == doctest::Approx(4.0 / 10.0));
 }
 
-TEST_CASE("rest tangent Frobenius norms: dot-reference closed forms") {
+TEST_CASE("rest tangent Frobenius norms of FCR and SNH equal their closed forms in the Lamé parameters") {
   for (const auto& [mu, lambda] : std::vector<std::pair<double, double>>{{1.0, 1.0}, {3.57e4, 1.43e5}, {0.3, 2.0}}) {
     const FixedCorotational fcr{mu, lambda};
     CHECK(rest_tangent_frobenius_sq<3>(fcr) == doctest::Approx(24 * mu * mu + 12 * mu * lambda + 9 * lambda * lambda));
@@ -190,7 +190,7 @@ TEST_CASE("barrier models are +inf for det F <= 0, non-barriers are finite") {
   CHECK(std::isfinite(density_value(FixedCorotational{1, 1}, Mat<3>(Mat<3>::Zero()))));
 }
 
-TEST_CASE("analytic eigensystems of distortion-reference a.3") {
+TEST_CASE("the analytic scaling, flip and twist eigensystems of the distortion energies match their Hessians") {
   Rng rng(99);
   for (int k = 0; k < 30; ++k) {
     const double a = rng.uniform(0.3, 2.5), b = rng.uniform(0.3, 2.5), c = rng.uniform(0.3, 2.5);
@@ -250,7 +250,7 @@ TEST_CASE("the secant (SLIM) projection: slope from rest, one step to sigma = 1,
   CHECK(R.scaling(0, 0) == doctest::Approx(8.0));
 }
 
-TEST_CASE("FCR and SNH against DOT's formulas (dot-reference 2.2-2.4)") {
+TEST_CASE("FCR and SNH stresses and PSD-projected tangents equal DOT's closed-form formulas") {
   Rng rng(55);
   const double mu = 1.1, lambda = 3.2;
   const FixedCorotational fcr{mu, lambda};

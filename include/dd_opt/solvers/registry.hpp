@@ -77,6 +77,32 @@ class Method {
   virtual const Decomposition* decomposition() const { return nullptr; }
 };
 
+/// The `Method` around a solver object of a problem's own (e.g. ADMM): `solver` provides
+/// `SolverSummary solve(Vector& x)` and `void set_stopping(const StoppingCriteria&)`, and
+/// optionally `refresh_at(const Vector& x)` (a manually refreshed lagged matrix) and
+/// `const Decomposition& decomposition() const`, which the method forwards.
+template <SecondOrderObjective P, class Solver>
+class SolverMethod final : public Method<P> {
+ public:
+  SolverMethod(std::string name, Solver solver) : name_(std::move(name)), solver_(std::move(solver)) {}
+  std::string name() const override { return name_; }
+  SolverSummary solve(Vector& x) override { return solver_.solve(x); }
+  void set_stopping(const StoppingCriteria& stopping) override { solver_.set_stopping(stopping); }
+  void refresh_at(const Vector& x) override {
+    if constexpr (requires { solver_.refresh_at(x); }) solver_.refresh_at(x);
+  }
+  const Decomposition* decomposition() const override {
+    if constexpr (requires { solver_.decomposition(); })
+      return &solver_.decomposition();
+    else
+      return nullptr;
+  }
+
+ private:
+  std::string name_;
+  Solver solver_;
+};
+
 /// Everything a factory may need. Only `objective` is always required.
 template <SecondOrderObjective P>
 struct MethodContext {
@@ -155,6 +181,8 @@ class MethodRegistry {
     entries_[name] = {std::move(description), std::move(factory), std::move(defaults), std::move(unused)};
   }
   bool contains(const std::string& name) const { return entries_.count(name) != 0; }
+  /// @throws std::invalid_argument if `name` is not a method of this registry, naming the known ones.
+  void require(const std::string& name) const { (void)entry(name); }
   /// The options `name` runs with by default: where a caller's `MethodContext::options` starts.
   /// @throws std::invalid_argument for an unknown method, naming the known ones.
   const LbfgsOptions& default_options(const std::string& name) const { return entry(name).defaults; }

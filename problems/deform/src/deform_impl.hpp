@@ -164,10 +164,10 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   int increment = 0;
   bool aborted = false;
   const auto registry = MethodRegistry<Objective>::with_defaults();
-  if (!registry.contains(options.method)) {
-    std::string known;
-    for (const auto& m : registry.names()) known += (known.empty() ? "" : ", ") + m;
-    throw DeformError("unknown method \"" + options.method + "\" (known: " + known + ")");
+  try {
+    registry.require(options.method);
+  } catch (const std::invalid_argument& e) {
+    throw DeformError(e.what());  // the registry's message, naming the known methods
   }
   MethodContext<Objective> context;
   context.objective = &objective;

@@ -577,27 +577,6 @@ SparseMatrix AdmmDd<Model, d>::local_hessian(Index s, const Vector& x) const {
   return H;
 }
 
-namespace {
-
-template <class Model, int d>
-class AdmmDdMethod final : public Method<TimeStepObjective<Model, d>> {
- public:
-  explicit AdmmDdMethod(AdmmDd<Model, d> admm) : admm_(std::move(admm)) {}
-  std::string name() const override { return "admm-dd"; }
-  SolverSummary solve(Vector& x) override { return admm_.solve(x); }
-  void set_stopping(const StoppingCriteria& stopping) override { admm_.set_stopping(stopping); }
-  void refresh_at(const Vector& x) override {
-    PhaseTimes t;
-    admm_.refresh_weights(x, t);
-  }
-  const Decomposition* decomposition() const override { return &admm_.decomposition(); }
-
- private:
-  AdmmDd<Model, d> admm_;
-};
-
-}  // namespace
-
 template <class Model, int d>
 std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_dd_method(const TimeStepObjective<Model, d>& objective,
                                                                          Decomposition decomposition,
@@ -609,8 +588,8 @@ std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_dd_method(const T
   o.keep_records = options.keep_records;
   o.callback = options.callback;
   o.linear_solver = linear_solver;
-  return std::make_unique<AdmmDdMethod<Model, d>>(
-      AdmmDd<Model, d>(objective, std::move(decomposition), std::move(local_masses), std::move(o)));
+  return std::make_unique<SolverMethod<TimeStepObjective<Model, d>, AdmmDd<Model, d>>>(
+      "admm-dd", AdmmDd<Model, d>(objective, std::move(decomposition), std::move(local_masses), std::move(o)));
 }
 
 #define DD_OPT_INSTANTIATE_ADMM_DD(MODEL, D)                                                                  \

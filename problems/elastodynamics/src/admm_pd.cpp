@@ -188,22 +188,6 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
   return finish();
 }
 
-namespace {
-
-template <class Model, int d>
-class AdmmPdMethod final : public Method<TimeStepObjective<Model, d>> {
- public:
-  explicit AdmmPdMethod(AdmmPd<Model, d> admm) : admm_(std::move(admm)) {}
-  std::string name() const override { return "admm-pd"; }
-  SolverSummary solve(Vector& x) override { return admm_.solve(x); }
-  void set_stopping(const StoppingCriteria& stopping) override { admm_.set_stopping(stopping); }
-
- private:
-  AdmmPd<Model, d> admm_;
-};
-
-}  // namespace
-
 template <class Model, int d>
 std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_pd_method(const TimeStepObjective<Model, d>& objective,
                                                                          SparseMatrix matrix, double stiffness,
@@ -213,8 +197,8 @@ std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_pd_method(const T
   o.stopping = options.stopping;
   o.keep_records = options.keep_records;
   o.callback = options.callback;
-  return std::make_unique<AdmmPdMethod<Model, d>>(
-      AdmmPd<Model, d>(objective, std::move(matrix), stiffness, std::move(o), linear_solver));
+  return std::make_unique<SolverMethod<TimeStepObjective<Model, d>, AdmmPd<Model, d>>>(
+      "admm-pd", AdmmPd<Model, d>(objective, std::move(matrix), stiffness, std::move(o), linear_solver));
 }
 
 #define DD_OPT_INSTANTIATE_ADMM_PD(MODEL, D)                                                                  \

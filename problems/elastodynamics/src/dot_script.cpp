@@ -176,8 +176,8 @@ void Importer::time_stepper(const Line& l, Scene& s) {
   }
   if (admm_pd) {
     if (name == "ADMMPD")
-      warn(l.number, "\"ADMMPD\" is not a method of the original, which silently ran projected Newton here "
-                     "(reference §9.5); imported as the intended ADMM-PD (\"admm-pd\")");
+      warn(l.number, "\"ADMMPD\" is not a method of the original, which silently ran projected Newton for "
+                     "this misspelling of ADMM; imported as the intended ADMM-PD (\"admm-pd\")");
     if (l.tokens.size() > 3) fail(l.number, "timeStepper " + name + " takes one value (iterations)");
     s.solver.max_iterations = 1000;
     if (l.tokens.size() >= 3) {

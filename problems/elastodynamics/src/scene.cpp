@@ -171,27 +171,6 @@ std::optional<SnhParametrization> parse_snh_parametrization(std::string_view s) 
   return std::nullopt;
 }
 
-namespace {
-constexpr std::string_view kWarmStartNames[] = {"previous", "explicit_euler", "predictor", "predictor_elastic",
-                                                "predictor_half_elastic", "jacobi"};
-}  // namespace
-
-std::string_view to_string(WarmStart w) {
-  const int i = to_original(w);
-  return i >= 0 && i < 6 ? kWarmStartNames[i] : std::string_view("invalid");
-}
-
-std::optional<WarmStart> parse_warm_start(std::string_view s) {
-  for (int i = 0; i < 6; ++i)
-    if (kWarmStartNames[i] == s) return static_cast<WarmStart>(i);
-  return std::nullopt;
-}
-
-std::optional<WarmStart> warm_start_from_original(long long value) {
-  if (value < 0 || value > 5) return std::nullopt;
-  return static_cast<WarmStart>(value);
-}
-
 std::span<const MethodInfo> methods() { return kMethods; }
 
 std::span<const std::string_view> method_names() { return kMethodNames; }
@@ -337,7 +316,7 @@ std::vector<std::string> Scene::validation_errors() const {
   if (!finite(script.handle_ratio) || !(script.handle_ratio > 0.0 && script.handle_ratio < 0.5))
     e.push_back("/script/handle_ratio must be in (0, 0.5), got " + num(script.handle_ratio));
 
-  if (!warm_start.valid())
+  if (!is_valid(warm_start))
     e.push_back("/warm_start must be one of previous, explicit_euler, predictor, predictor_elastic, "
                 "predictor_half_elastic, jacobi (or 0..5), got " + std::to_string(to_original(warm_start)));
 
@@ -484,7 +463,12 @@ Scene scene_from_json(const json& doc, std::string_view source, const std::files
       return;
     }
     if (!j.is_number()) r.type_error(j, p, "a warm-start name or an integer 0..5");
-    s.warm_start = r.int32(j, p);  // the original's numbering; validation checks 0..5
+    const int original = r.int32(j, p);  // the original's numbering
+    const auto w = warm_start_from_original(original);
+    if (!w)
+      r.fail("\"" + p + "\" must be one of previous, explicit_euler, predictor, predictor_elastic, "
+             "predictor_half_elastic, jacobi (or 0..5), got " + std::to_string(original));
+    s.warm_start = *w;
   });
 
   r.opt(doc, root, "solver", [&](const json& j, const std::string& p) {
@@ -564,7 +548,7 @@ json to_json(const Scene& s) {
   j["time"] = {{"dt", s.time.dt}, {"frames", s.time.frames}};
   j["gravity"] = {{"enabled", s.gravity.enabled}, {"vector", s.gravity.vector}};
   j["script"] = {{"name", s.script.name}, {"handle_ratio", s.script.handle_ratio}, {"seed", s.script.seed}};
-  if (s.warm_start.valid()) j["warm_start"] = to_string(s.warm_start.get());
+  if (is_valid(s.warm_start)) j["warm_start"] = to_string(s.warm_start);
   else j["warm_start"] = to_original(s.warm_start);
   json solver = {{"method", s.solver.method}, {"history", s.solver.history}, {"max_iterations", s.solver.max_iterations}};
   if (s.solver.subdomains) solver["subdomains"] = *s.solver.subdomains;

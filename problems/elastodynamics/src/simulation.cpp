@@ -1,4 +1,6 @@
 #include "dd_opt/elastodynamics/simulation.hpp"
+
+#include "dd_opt/elastodynamics/masses.hpp"
 #include "checkpoint.hpp"
 #include "dd_opt/mesh/atomic_file.hpp"
 #include "dd_opt/mesh/geometry.hpp"
@@ -25,46 +27,6 @@
 #include <vector>
 
 namespace dd_opt::elastodynamics {
-
-Eigen::VectorXd lumped_masses(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, double density) {
-  const int d = static_cast<int>(rest.cols());
-  Eigen::VectorXd m = Eigen::VectorXd::Zero(rest.rows());
-  for (Eigen::Index e = 0; e < elements.rows(); ++e) {
-    if (d == 3) {
-      Eigen::Matrix3d Dm;
-      for (int k = 0; k < 3; ++k) Dm.col(k) = (rest.row(elements(e, k + 1)) - rest.row(elements(e, 0))).transpose();
-      const double share = density * std::abs(Dm.determinant()) / 6.0 / 4.0;
-      for (int a = 0; a < 4; ++a) m[elements(e, a)] += share;
-    } else {
-      const Eigen::Vector2d p[3] = {rest.row(elements(e, 0)).transpose(), rest.row(elements(e, 1)).transpose(),
-                                    rest.row(elements(e, 2)).transpose()};
-      const Eigen::Vector2d e01 = p[1] - p[0], e02 = p[2] - p[0];
-      const double area = 0.5 * std::abs(e01.x() * e02.y() - e01.y() * e02.x());
-      // Interior angles and their cotangents.
-      double cot[3];
-      int obtuse = -1;
-      for (int a = 0; a < 3; ++a) {
-        const Eigen::Vector2d u = p[(a + 1) % 3] - p[a], w = p[(a + 2) % 3] - p[a];
-        const double cross = std::abs(u.x() * w.y() - u.y() * w.x());
-        cot[a] = u.dot(w) / std::max(cross, 1e-300);
-        if (u.dot(w) < 0.0) obtuse = a;
-      }
-      double share[3];
-      if (obtuse >= 0) {
-        for (int a = 0; a < 3; ++a) share[a] = (a == obtuse ? 0.5 : 0.25) * area;
-      } else {
-        for (int a = 0; a < 3; ++a) {
-          const int b = (a + 1) % 3, c = (a + 2) % 3;
-          // Voronoi area at a: (|ab|² cot c + |ac|² cot b) / 8.
-          share[a] = ((p[b] - p[a]).squaredNorm() * cot[c] + (p[c] - p[a]).squaredNorm() * cot[b]) / 8.0;
-        }
-      }
-      for (int a = 0; a < 3; ++a) m[elements(e, a)] += density * share[a];
-    }
-  }
-  return m;
-}
-
 
 namespace {
 
@@ -308,29 +270,9 @@ class SimulationImpl final : public Simulation {
   }
 
   void warm_start(const Eigen::VectorXd& x_n, const Eigen::VectorXd& x_tilde) {
-    const auto& fixed = objective_.fixed_dofs();
-    Eigen::VectorXd delta = Eigen::VectorXd::Zero(x_.size());
     // ADMM-PD always starts from x̃ (WarmStart::kPredictor), as in the original.
-    switch (scene_.solver.method == "admm-pd" ? WarmStart::kPredictor : scene_.warm_start.get()) {
-      case WarmStart::kPrevious: break;
-      case WarmStart::kExplicitEuler: delta = h_ * v_; break;
-      case WarmStart::kPredictor: delta = x_tilde - x_n; break;
-      case WarmStart::kPredictorElastic: delta = x_tilde - x_n + dx_elastic_; break;
-      case WarmStart::kPredictorHalfElastic: delta = x_tilde - x_n + 0.5 * dx_elastic_; break;
-      case WarmStart::kJacobi: {  // one Jacobi step on the projected Hessian's diagonal at xⁿ (handles moved)
-        Eigen::VectorXd x0 = x_, g;
-        for (Eigen::Index i = 0; i < x_.size(); ++i)
-          if (!fixed[i]) x0[i] = x_n[i];
-        SparseMatrix H;
-        objective_.value_gradient_hessian(x0, g, H);
-        const Eigen::VectorXd diag = H.diagonal();
-        for (Eigen::Index i = 0; i < x_.size(); ++i) delta[i] = diag[i] > 0.0 ? -g[i] / diag[i] : 0.0;
-        break;
-      }
-      default: throw std::invalid_argument("warm_start must be a WarmStart (0..5)");
-    }
-    for (Eigen::Index i = 0; i < x_.size(); ++i)
-      if (!fixed[i]) x_[i] = x_n[i] + delta[i];
+    const WarmStart w = scene_.solver.method == "admm-pd" ? WarmStart::kPredictor : scene_.warm_start;
+    apply_warm_start(w, objective_, x_n, x_tilde, h_ * v_, dx_elastic_, x_);
   }
 
   /// The per-coordinate constant matrix M + h² Σₑ Vₑ k GₑGₑᵀ, identity on fixed nodes: L-BFGS-PD's
@@ -393,21 +335,13 @@ class SimulationImpl final : public Simulation {
                    return make_admm_dd_method<Model, d>(*c.objective, std::move(dec), std::move(local_masses), c.options,
                                                         c.linear_solver);
                  });
-    if (!registry.contains(scene_.solver.method))
-      throw SceneError("method \"" + scene_.solver.method + "\" is not available for elastodynamics (available: " +
-                       join(registry.names()) + ")");
+    registry.require(scene_.solver.method);  // the scene's validation already names the known ones
     // The method's own defaults (dot_default_options() for dot), then the scene's choices;
     // the scene's L-BFGS history only for a method that uses one.
     context.options = registry.default_options(scene_.solver.method);
     if (registry.uses(scene_.solver.method, "options.history")) context.options.history = scene_.solver.history;
     context.options.keep_records = true;
     method_ = registry.create(scene_.solver.method, context);
-  }
-
-  static std::string join(const std::vector<std::string>& names) {
-    std::string out;
-    for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-    return out;
   }
 
   Scene scene_;

@@ -178,7 +178,7 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   std::string error;
   if (!options.validate(&error)) throw std::invalid_argument("uv options: " + error);
   const auto registry = MethodRegistry<Objective>::with_defaults();
-  if (!registry.contains(options.method)) registry.create(options.method, {});  // throws, naming the known ones
+  registry.require(options.method);
 
   const DiskInfo disk = check_disk(mesh, name);
   const Index n = disk.num_vertices;

@@ -126,6 +126,11 @@ class AdmmDd {
   SolverSummary solve(Vector& x);
   /// Evaluates the weights Wᵢ at `x` and factorizes the consensus matrix now.
   LinearSolverStatus refresh_weights(const Vector& x, PhaseTimes& t);
+  /// `refresh_weights` at `x`, its times discarded (the registry method's manual refresh).
+  void refresh_at(const Vector& x) {
+    PhaseTimes t;
+    refresh_weights(x, t);
+  }
 
   void set_stopping(const StoppingCriteria& stopping) { options_.stopping = stopping; }
   const AdmmDdOptions& options() const { return options_; }

@@ -8,6 +8,7 @@
 #include "dd_opt/core/types.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
 #include "dd_opt/elastodynamics/grid_mesh.hpp"
+#include "dd_opt/elastodynamics/warm_start.hpp"
 
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
@@ -64,44 +65,6 @@ bool method_uses_subdomains(std::string_view method);
 /// The one message for an unknown method, in the registry's format (MethodRegistry::create):
 /// `unknown method "NAME" (known: dot, pn, ...)`, the names of method_names().
 std::string unknown_method_message(std::string_view method);
-
-/// The initial guess of each time step's solve, from the last positions xⁿ, the
-/// velocities vⁿ, the predictor x̃ = xⁿ + h vⁿ + h² g and the last step's elastic displacement
-/// Δx_elastic = xⁿ − x̃ⁿ⁻¹ (what the solve added to its own predictor). Fixed nodes always start
-/// at the script's positions. The numbers are the original DOT code's `warmStart` integers.
-enum class WarmStart : int {
-  kPrevious = 0,              ///< xⁿ: the last step's positions ("previous")
-  kExplicitEuler = 1,         ///< xⁿ + h vⁿ ("explicit_euler")
-  kPredictor = 2,             ///< x̃ (inertia and gravity; the default, and always ADMM-PD's) ("predictor")
-  kPredictorElastic = 3,      ///< x̃ + Δx_elastic ("predictor_elastic")
-  kPredictorHalfElastic = 4,  ///< x̃ + ½ Δx_elastic ("predictor_half_elastic")
-  kJacobi = 5,                ///< xⁿ + one Jacobi step on the projected Hessian's diagonal at xⁿ ("jacobi")
-};
-/// The JSON names above ("previous", ..., "jacobi").
-std::string_view to_string(WarmStart w);
-std::optional<WarmStart> parse_warm_start(std::string_view s);
-/// The original's `warmStart` integer (0..5) as a WarmStart; nullopt outside 0..5.
-std::optional<WarmStart> warm_start_from_original(long long value);
-/// The original's integer of a WarmStart (its enumerator value).
-constexpr int to_original(WarmStart w) { return static_cast<int>(w); }
-
-/// Scene::warm_start: a WarmStart, also assignable from the original's integer (for code written
-/// against the former `int warm_start`); an integer outside 0..5 is kept so that validation
-/// reports it (/warm_start).
-class WarmStartSetting {
- public:
-  constexpr WarmStartSetting(WarmStart w = WarmStart::kPredictor) : value_(w) {}  // NOLINT: implicit
-  constexpr WarmStartSetting(int original) : value_(static_cast<WarmStart>(original)) {}  // NOLINT: implicit
-  constexpr operator WarmStart() const { return value_; }  // NOLINT: implicit
-  constexpr WarmStart get() const { return value_; }
-  /// Whether it is one of the six WarmStart values.
-  constexpr bool valid() const { return to_original(value_) >= 0 && to_original(value_) <= 5; }
-  constexpr bool operator==(const WarmStartSetting&) const = default;
-  constexpr bool operator==(WarmStart w) const { return value_ == w; }
-
- private:
-  WarmStart value_;
-};
 
 /// Where the rest shape comes from: a mesh file, or (2D only) the procedural grid.
 struct MeshSource {
@@ -198,7 +161,7 @@ struct Scene {
   TimeSettings time;
   Gravity gravity;
   ScriptSettings script;
-  WarmStartSetting warm_start = WarmStart::kPredictor;  ///< as the original; JSON: name or 0..5
+  WarmStart warm_start = WarmStart::kPredictor;  ///< as the original; JSON: name or 0..5
   SolverSettings solver;
   Tolerance tolerance;
   OutputSettings output;

@@ -27,10 +27,6 @@
 
 namespace dd_opt::elastodynamics {
 
-/// Lumped masses: barycentric ρ|Vₑ|/4 per tet corner in 3D; circumcentric Voronoi areas (with
-/// the ½, ¼, ¼ split for obtuse triangles) times ρ in 2D.
-Eigen::VectorXd lumped_masses(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, double density);
-
 
 /// What one time step did.
 struct FrameRecord {

@@ -1,16 +1,20 @@
-// The backend seam: DOT's operator, the L-BFGS two-loop on it and GSDD do their per-subdomain
-// loops, the merge and their reductions through the `SubdomainBackend` they are given. A backend
-// that counts its calls (and otherwise is `SharedMemoryBackend`) must see every one of them, and
-// the results must be bit-identical to the default backend's.
+// The plug points as a user writes them: a direction strategy and an initial inverse Hessian of
+// one's own (the examples of descent_loop.hpp and initial_inverse_hessian.hpp), and the backend
+// seam: DOT's operator, the L-BFGS two-loop on it and GSDD do their per-subdomain loops, the
+// merge and their reductions through the `SubdomainBackend` they are given. A backend that
+// counts its calls (and otherwise is `SharedMemoryBackend`) must see every one of them, and the
+// results must be bit-identical to the default backend's.
 
 #include <doctest/doctest.h>
 
 #include <atomic>
 #include <memory>
+#include <utility>
 
 #include "dd_opt/initial_inverse/decomposed_inverse.hpp"
 #include "dd_opt/solvers/gsdd.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
+#include "dd_opt/solvers/projected_newton.hpp"
 #include "spring_net.hpp"
 
 using namespace dd_opt;
@@ -79,7 +83,74 @@ DecomposedInverse<P, Backend> make_operator(const P& obj, const SpringNet& net, 
   return DecomposedInverse<P, Backend>(obj, std::move(d), {}, backend);
 }
 
+/// The example of solvers/descent_loop.hpp.
+struct SteepestDescent {
+  template <class P>
+  void begin(const P&, const Vector&, const Vector&, PhaseTimes&) {}
+  template <class P>
+  DirectionStatus direction(const P&, const Vector&, double, const Vector& g, Vector& p, PhaseTimes&) {
+    p = -g;
+    return {};
+  }
+  void accepted(const Vector&, const Vector&) {}
+  bool restart() { return false; }
+};
+
+/// The example of initial_inverse/initial_inverse_hessian.hpp: H₀⁻¹ = diag(d)⁻¹.
+struct DiagonalInverse {
+  Vector d;
+  template <class P>
+  LinearSolverStatus prepare(const P&, const Vector&, PhaseTimes&) {
+    return LinearSolverStatus::kSuccess;
+  }
+  void apply(const Vector& q, Vector& r, PhaseTimes&) { r = q.cwiseQuotient(d); }
+  void update(const Vector&, const Vector&) {}
+  std::string name() const { return "diagonal"; }
+  const SparseMatrix* model_hessian() const { return nullptr; }
+  int factorizations() const { return 0; }
+};
+
+using SpringObjective = decltype(make_problem(std::declval<const SpringNet&>()));
+static_assert(DirectionStrategy<SteepestDescent, SpringObjective>);
+static_assert(InitialInverseHessian<DiagonalInverse, SpringObjective>);
+static_assert(InitialInverseHessian<DecomposedInverse<SpringObjective>, SpringObjective>);
+static_assert(!InitialInverseHessian<SteepestDescent, SpringObjective>);
+static_assert(!DirectionStrategy<DiagonalInverse, SpringObjective>);
+
 }  // namespace
+
+TEST_CASE("a user-written direction strategy (steepest descent) runs in the shared loop and lowers the energy") {
+  SpringNet net(6, 5);
+  const auto obj = make_problem(net);
+  SteepestDescent strategy;
+  SolverOptions options;
+  options.stopping.max_iterations = 50;
+  Vector x = net.rest_positions;
+  const SolverSummary s = run_descent_loop(obj, x, strategy, options, "steepest-descent");
+  CHECK(s.solver == "steepest-descent");
+  CHECK(s.iterations == 50);
+  CHECK(s.final_energy < s.initial_energy);
+  for (size_t k = 1; k < s.records.size(); ++k) CHECK(s.records[k].energy <= s.records[k - 1].energy);
+}
+
+TEST_CASE("a user-written initial inverse (the Hessian's diagonal) plugs into L-BFGS and converges to PN's minimum") {
+  SpringNet net(8, 6);
+  const auto obj = make_problem(net);
+  Vector x = net.rest_positions, g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(x, g, H);
+  DiagonalInverse op{H.diagonal()};
+  LbfgsOptions options;
+  options.stopping.gradient_tolerance = 1e-9;
+  const SolverSummary s = solve_lbfgs(obj, x, op, options);
+  REQUIRE(s.converged());
+  CHECK(s.solver == "L-BFGS(diagonal)");
+  Vector x_pn = net.rest_positions;
+  ProjectedNewtonOptions pn;
+  pn.stopping.gradient_tolerance = 1e-11;
+  REQUIRE(solve_projected_newton(obj, x_pn, pn).converged());
+  CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+}
 
 TEST_CASE("DOT and its L-BFGS loop run every subdomain loop, merge and inner product on the given backend") {
   SpringNet net(14, 10);
