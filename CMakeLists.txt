@@ -18,17 +18,29 @@ option(DD_OPT_BUILD_FUZZERS "Build the libFuzzer targets of the input readers (c
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(dd_optDependencies)
 
-# ---- The generic library: header-only, one exported target --------------------------------
-add_library(dd_opt INTERFACE)
-add_library(dd_opt::dd_opt ALIAS dd_opt)
-target_include_directories(dd_opt INTERFACE
+# ---- The generic library -------------------------------------------------------------------
+# dd_opt::core (header-only): core/, diff/, energy/, objective/, assembly/, line_search/,
+# stopping/, parallel/. Eigen for the types; TBB because assembly and the shared-memory backend
+# use TBB's parallel_for and deterministic parallel reductions. Nothing reachable from these
+# headers includes METIS, CHOLMOD, nlohmann/json or <dlfcn.h>.
+add_library(dd_opt_core INTERFACE)
+add_library(dd_opt::core ALIAS dd_opt_core)
+set_target_properties(dd_opt_core PROPERTIES EXPORT_NAME core)
+target_include_directories(dd_opt_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(dd_opt INTERFACE cxx_std_20)
-target_link_libraries(dd_opt INTERFACE
-  Eigen3::Eigen TBB::tbb CHOLMOD::CHOLMOD METIS::METIS nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_compile_features(dd_opt_core INTERFACE cxx_std_20)
+target_link_libraries(dd_opt_core INTERFACE Eigen3::Eigen TBB::tbb)
 
-include(dd_optInstall)
+# dd_opt::linear (linear/, CHOLMOD private) and dd_opt::decomposition (partitioners, METIS private).
+add_subdirectory(src)
+
+# dd_opt::dd_opt: the umbrella, everything of include/dd_opt/. The solvers' headers (solvers/)
+# are header-only on top of core, linear and decomposition; their options and summaries are
+# nlohmann::json values (SolverSummary::options), hence nlohmann_json here.
+add_library(dd_opt INTERFACE)
+add_library(dd_opt::dd_opt ALIAS dd_opt)
+target_link_libraries(dd_opt INTERFACE dd_opt_core dd_opt_linear dd_opt_decomposition nlohmann_json::nlohmann_json)
 
 if(DD_OPT_BUILD_TESTS)
   enable_testing()
@@ -50,3 +62,5 @@ endif()
 if(DD_OPT_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+include(dd_optInstall)

@@ -1,15 +1,21 @@
-# Installs the headers, the exported target dd_opt::dd_opt and a relocatable package config.
+# Installs the headers and libraries and a relocatable package config (find_package(dd_opt)).
+#   dd_optTargets.cmake: dd_opt::core, dd_opt::linear, dd_opt::decomposition, dd_opt::dd_opt
+# Included at the end of the top-level CMakeLists.txt, once every target exists.
 include(CMakePackageConfigHelpers)
+set(DD_OPT_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/dd_opt)
+
 install(DIRECTORY include/dd_opt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS dd_opt EXPORT dd_optTargets)
-install(EXPORT dd_optTargets NAMESPACE dd_opt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dd_opt)
+install(TARGETS dd_opt_core dd_opt_linear dd_opt_decomposition dd_opt EXPORT dd_optTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT dd_optTargets NAMESPACE dd_opt:: DESTINATION ${DD_OPT_INSTALL_CMAKEDIR})
+
 configure_package_config_file(cmake/dd_optConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/dd_optConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dd_opt)
+  INSTALL_DESTINATION ${DD_OPT_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dd_optConfigVersion.cmake
-  COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+  COMPATIBILITY SameMajorVersion)
 install(FILES
   ${CMAKE_CURRENT_BINARY_DIR}/dd_optConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/dd_optConfigVersion.cmake
   cmake/FindCHOLMOD.cmake cmake/FindMETIS.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dd_opt)
+  DESTINATION ${DD_OPT_INSTALL_CMAKEDIR})

@@ -15,7 +15,7 @@ add_library(dd_opt_mesh STATIC
   src/vtu.cpp)
 add_library(dd_opt::mesh ALIAS dd_opt_mesh)
 target_include_directories(dd_opt_mesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(dd_opt_mesh PUBLIC dd_opt::dd_opt)
+target_link_libraries(dd_opt_mesh PUBLIC dd_opt::core)
 target_compile_features(dd_opt_mesh PUBLIC cxx_std_20)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(dd_opt_mesh PRIVATE -Wall -Wextra)

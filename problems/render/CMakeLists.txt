@@ -15,7 +15,7 @@ add_library(dd_opt_render STATIC
   src/surface.cpp)
 add_library(dd_opt::render ALIAS dd_opt_render)
 target_include_directories(dd_opt_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(dd_opt_render PUBLIC dd_opt::dd_opt PRIVATE PNG::PNG)
+target_link_libraries(dd_opt_render PUBLIC dd_opt::core PRIVATE PNG::PNG)
 target_compile_features(dd_opt_render PUBLIC cxx_std_20)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(dd_opt_render PRIVATE -Wall -Wextra)

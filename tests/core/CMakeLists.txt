@@ -5,3 +5,8 @@ dd_opt_add_test(test_core SOURCES test_assembly.cpp test_solvers.cpp test_dot.cp
 dd_opt_add_test(test_auto_energy NO_ASAN SOURCES test_auto_energy.cpp)
 dd_opt_add_test(test_fallbacks SOURCES test_fallbacks.cpp)
 dd_opt_add_test(test_nonfinite SOURCES test_nonfinite.cpp)
+
+# Built, not run: the core headers compile against dd_opt::core alone and include no METIS,
+# CHOLMOD, nlohmann/json or <dlfcn.h> header (core_headers_check.cpp).
+add_library(dd_opt_core_headers_check OBJECT core_headers_check.cpp)
+target_link_libraries(dd_opt_core_headers_check PRIVATE dd_opt::core)

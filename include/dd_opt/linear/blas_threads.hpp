@@ -9,38 +9,25 @@
 /// `ScopedSingleThreadedBlas` sets the BLAS to one thread for its lifetime when the loaded BLAS
 /// offers a run-time switch (OpenBLAS: `openblas_set_num_threads`), and does nothing otherwise.
 
-#include <dlfcn.h>
+/// Part of `dd_opt::linear`: the look-up (dlsym, once per process) is compiled there, so this
+/// header does not include <dlfcn.h>.
 
 namespace dd_opt {
 
 class ScopedSingleThreadedBlas {
  public:
   /// @param active false: leave the BLAS as it is (e.g. when only one factorization runs).
-  explicit ScopedSingleThreadedBlas(bool active = true) {
-    static const Api api = lookup();
-    api_ = &api;
-    if (active && api_->set && api_->get) {
-      previous_ = api_->get();
-      if (previous_ != 1) api_->set(1);
-    }
-  }
-  ~ScopedSingleThreadedBlas() {
-    if (api_->set && previous_ > 1) api_->set(previous_);
-  }
+  explicit ScopedSingleThreadedBlas(bool active = true);
+  ~ScopedSingleThreadedBlas();
   ScopedSingleThreadedBlas(const ScopedSingleThreadedBlas&) = delete;
   ScopedSingleThreadedBlas& operator=(const ScopedSingleThreadedBlas&) = delete;
 
  private:
-  struct Api {
+  struct Api {  // the loaded BLAS's thread-count switch; null where it has none
     void (*set)(int) = nullptr;
     int (*get)() = nullptr;
   };
-  static Api lookup() {
-    Api api;
-    api.set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-    api.get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-    return api;
-  }
+  static Api lookup();
   const Api* api_ = nullptr;
   int previous_ = 1;
 };

@@ -1,0 +1,126 @@
+// SparseCholesky's backends: CHOLMOD's supernodal LLᵀ through Eigen's CholmodSupernodalLLT and
+// Eigen's SimplicialLDLT (include/dd_opt/linear/sparse_cholesky.hpp). Only this file sees CHOLMOD.
+#include "dd_opt/linear/sparse_cholesky.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
+#include <vector>
+
+namespace dd_opt {
+
+struct SparseCholesky::Impl {
+  using Cholmod = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
+  using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<Index>>;
+
+  explicit Impl(LinearSolverType t) : type(t) {}
+
+  bool same_pattern(const SparseMatrix& lower) const {
+    return lower.rows() == rows && lower.nonZeros() == nonzeros && lower.isCompressed() &&
+           std::equal(outer.begin(), outer.end(), lower.outerIndexPtr()) &&
+           std::equal(inner.begin(), inner.end(), lower.innerIndexPtr());
+  }
+
+  LinearSolverStatus analyze(const SparseMatrix& lower) {
+    if (lower.rows() != lower.cols()) return status = LinearSolverStatus::kInvalidInput;
+    rows = lower.rows();
+    nonzeros = lower.nonZeros();
+    outer.assign(lower.outerIndexPtr(), lower.outerIndexPtr() + lower.cols() + 1);
+    inner.assign(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros());
+    factorized = false;
+    if (type == LinearSolverType::kCholmodSupernodal) {
+      cholmod = std::make_unique<Cholmod>();
+      cholmod->cholmod().print = 0;  // report through the status, not stderr
+      cholmod->analyzePattern(lower);
+      ldlt.reset();
+      return status = (cholmod->info() == Eigen::Success ? LinearSolverStatus::kSuccess
+                                                         : LinearSolverStatus::kNumericalIssue);
+    }
+    ldlt = std::make_unique<Ldlt>();
+    ldlt->analyzePattern(lower);
+    cholmod.reset();
+    return status = (ldlt->info() == Eigen::Success ? LinearSolverStatus::kSuccess
+                                                    : LinearSolverStatus::kNumericalIssue);
+  }
+
+  LinearSolverStatus factorize(const SparseMatrix& lower) {
+    factorized = false;
+    if (!cholmod && !ldlt) return status = LinearSolverStatus::kNotAnalyzed;
+    if (!same_pattern(lower)) return status = LinearSolverStatus::kInvalidInput;
+    if (cholmod) {
+      cholmod->factorize(lower);
+      status = cholmod->info() == Eigen::Success ? LinearSolverStatus::kSuccess
+                                                 : LinearSolverStatus::kNotPositiveDefinite;
+    } else {
+      ldlt->factorize(lower);
+      if (ldlt->info() != Eigen::Success)
+        status = LinearSolverStatus::kNotPositiveDefinite;
+      else if (rows > 0 && !(ldlt->vectorD().minCoeff() > 0.0))
+        status = LinearSolverStatus::kNotPositiveDefinite;
+      else
+        status = LinearSolverStatus::kSuccess;
+    }
+    factorized = status == LinearSolverStatus::kSuccess;
+    return status;
+  }
+
+  LinearSolverStatus compute(const SparseMatrix& lower) {
+    if ((!cholmod && !ldlt) || !same_pattern(lower)) {
+      if (analyze(lower) != LinearSolverStatus::kSuccess) return status;
+    }
+    return factorize(lower);
+  }
+
+  LinearSolverStatus solve(const Vector& b, Vector& x) const {
+    if (!factorized) return LinearSolverStatus::kNotAnalyzed;
+    if (b.size() != rows) return LinearSolverStatus::kInvalidInput;
+    if (cholmod)
+      x = cholmod->solve(b);
+    else
+      x = ldlt->solve(b);
+    return x.allFinite() ? LinearSolverStatus::kSuccess : LinearSolverStatus::kNumericalIssue;
+  }
+
+  LinearSolverType type;
+  std::unique_ptr<Cholmod> cholmod;
+  std::unique_ptr<Ldlt> ldlt;
+  Eigen::Index rows = -1;
+  Eigen::Index nonzeros = -1;
+  std::vector<Index> outer, inner;  // the analyzed pattern
+  bool factorized = false;
+  LinearSolverStatus status = LinearSolverStatus::kNotAnalyzed;
+};
+
+SparseCholesky::SparseCholesky(LinearSolverType type) : type_(type), impl_(std::make_unique<Impl>(type)) {}
+SparseCholesky::~SparseCholesky() = default;
+SparseCholesky::SparseCholesky(SparseCholesky&& other) noexcept : type_(other.type_), impl_(std::move(other.impl_)) {}
+SparseCholesky& SparseCholesky::operator=(SparseCholesky&& other) noexcept {
+  type_ = other.type_;
+  impl_ = std::move(other.impl_);
+  return *this;
+}
+
+// A moved-from instance has no Impl: it is recreated on the next analyze/compute, and reads as
+// "nothing analyzed" until then.
+LinearSolverStatus SparseCholesky::analyze(const SparseMatrix& lower) {
+  if (!impl_) impl_ = std::make_unique<Impl>(type_);
+  return impl_->analyze(lower);
+}
+LinearSolverStatus SparseCholesky::factorize(const SparseMatrix& lower) {
+  return impl_ ? impl_->factorize(lower) : LinearSolverStatus::kNotAnalyzed;
+}
+LinearSolverStatus SparseCholesky::compute(const SparseMatrix& lower) {
+  if (!impl_) impl_ = std::make_unique<Impl>(type_);
+  return impl_->compute(lower);
+}
+LinearSolverStatus SparseCholesky::solve(const Vector& b, Vector& x) const {
+  return impl_ ? impl_->solve(b, x) : LinearSolverStatus::kNotAnalyzed;
+}
+LinearSolverStatus SparseCholesky::status() const {
+  return impl_ ? impl_->status : LinearSolverStatus::kNotAnalyzed;
+}
+bool SparseCholesky::factorized() const { return impl_ && impl_->factorized; }
+Index SparseCholesky::rows() const { return static_cast<Index>(impl_ ? impl_->rows : -1); }
+
+}  // namespace dd_opt

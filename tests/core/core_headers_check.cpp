@@ -1,0 +1,35 @@
+// Compiled against dd_opt::core alone (no linear, decomposition or nlohmann_json on the include or
+// link line; tests/core/CMakeLists.txt): every core header must compile on its own dependencies, and
+// none may pull in a header of the compiled parts' private dependencies. The partitioner header
+// (dd_opt::decomposition) and the linear headers (dd_opt::linear) are checked the same way.
+#include "dd_opt/assembly/element_coloring.hpp"
+#include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/core/types.hpp"
+#include "dd_opt/diff/dual.hpp"
+#include "dd_opt/diff/finite_difference.hpp"
+#include "dd_opt/diff/psd_projection.hpp"
+#include "dd_opt/energy/auto_element_energy.hpp"
+#include "dd_opt/energy/element_energy.hpp"
+#include "dd_opt/energy/nodal_quadratic.hpp"
+#include "dd_opt/line_search/backtracking.hpp"
+#include "dd_opt/objective/objective.hpp"
+#include "dd_opt/parallel/shared_memory_backend.hpp"
+#include "dd_opt/stopping/characteristic_norm.hpp"
+#include "dd_opt/decomposition/partitioner.hpp"
+#include "dd_opt/linear/blas_threads.hpp"
+#include "dd_opt/linear/sparse_cholesky.hpp"
+
+#if defined(METIS_VER_MAJOR) || defined(IDXTYPEWIDTH)
+#error "a dd_opt::core / decomposition header includes <metis.h>"
+#endif
+#if defined(CHOLMOD_MAIN_VERSION) || defined(EIGEN_CHOLMODSUPPORT_MODULE_H)
+#error "a dd_opt::core / linear header includes CHOLMOD"
+#endif
+#if defined(NLOHMANN_JSON_VERSION_MAJOR) || defined(INCLUDE_NLOHMANN_JSON_HPP_)
+#error "a dd_opt::core header includes nlohmann/json"
+#endif
+#if defined(RTLD_DEFAULT)
+#error "a dd_opt::core / linear header includes <dlfcn.h>"
+#endif
+
+int dd_opt_core_headers_check() { return static_cast<int>(sizeof(dd_opt::ElementIncidence)); }
