@@ -7,6 +7,9 @@ add_library(dd_opt_deform STATIC
   src/deform3d.cpp
 )
 add_library(dd_opt::deform ALIAS dd_opt_deform)
-target_include_directories(dd_opt_deform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+set_target_properties(dd_opt_deform PROPERTIES EXPORT_NAME deform)  # installed as dd_opt::deform (cmake/dd_optInstall.cmake)
+target_include_directories(dd_opt_deform PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(dd_opt_deform PUBLIC cxx_std_20)
 target_link_libraries(dd_opt_deform PUBLIC dd_opt::dd_opt dd_opt::isotropic dd_opt::mesh nlohmann_json::nlohmann_json)

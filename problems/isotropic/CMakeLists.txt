@@ -3,6 +3,7 @@
 #   PSD-projected densities, SimplexEnergy<Model, d> and the max non-inverting step.
 add_library(dd_opt_isotropic INTERFACE)
 add_library(dd_opt::isotropic ALIAS dd_opt_isotropic)
+set_target_properties(dd_opt_isotropic PROPERTIES EXPORT_NAME isotropic)  # installed as dd_opt::isotropic (cmake/dd_optInstall.cmake)
 target_include_directories(dd_opt_isotropic INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

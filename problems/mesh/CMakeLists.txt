@@ -14,7 +14,10 @@ add_library(dd_opt_mesh STATIC
   src/volume.cpp
   src/vtu.cpp)
 add_library(dd_opt::mesh ALIAS dd_opt_mesh)
-target_include_directories(dd_opt_mesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+set_target_properties(dd_opt_mesh PROPERTIES EXPORT_NAME mesh)  # installed as dd_opt::mesh (cmake/dd_optInstall.cmake)
+target_include_directories(dd_opt_mesh PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(dd_opt_mesh PUBLIC dd_opt::core)
 target_compile_features(dd_opt_mesh PUBLIC cxx_std_20)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -14,7 +14,10 @@ add_library(dd_opt_render STATIC
   src/raster.cpp
   src/surface.cpp)
 add_library(dd_opt::render ALIAS dd_opt_render)
-target_include_directories(dd_opt_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+set_target_properties(dd_opt_render PROPERTIES EXPORT_NAME render)  # installed as dd_opt::render (cmake/dd_optInstall.cmake)
+target_include_directories(dd_opt_render PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(dd_opt_render PUBLIC dd_opt::core PRIVATE PNG::PNG)
 target_compile_features(dd_opt_render PUBLIC cxx_std_20)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

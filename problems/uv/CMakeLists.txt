@@ -6,7 +6,10 @@ add_library(dd_opt_uv STATIC
   src/parameterize.cpp
 )
 add_library(dd_opt::uv ALIAS dd_opt_uv)
-target_include_directories(dd_opt_uv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+set_target_properties(dd_opt_uv PROPERTIES EXPORT_NAME uv)  # installed as dd_opt::uv (cmake/dd_optInstall.cmake)
+target_include_directories(dd_opt_uv PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(dd_opt_uv PUBLIC cxx_std_20)
 target_link_libraries(dd_opt_uv PUBLIC dd_opt::dd_opt dd_opt::isotropic dd_opt::mesh)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

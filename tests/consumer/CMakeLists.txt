@@ -3,10 +3,18 @@
 # It uses the same compiler, flags and build type as this build, so it also runs under the
 # sanitizer preset.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _dd_opt_bt)
+# The problem components are installed (and used by project/) when this build made them.
+set(_dd_opt_with_components OFF)
+if(TARGET dd_opt_mesh AND TARGET dd_opt_elastodynamics AND TARGET dd_opt_uv AND TARGET dd_opt_render AND
+   TARGET dd_opt_deform)
+  set(_dd_opt_with_components ON)
+endif()
 add_test(NAME install:consumer
   COMMAND "${CMAKE_COMMAND}"
     "-DDD_OPT_BUILD_DIR=${PROJECT_BINARY_DIR}"
     "-DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project"
+    "-DUNKNOWN_COMPONENT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/unknown_component"
+    "-DWITH_COMPONENTS=${_dd_opt_with_components}"
     "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work"
     "-DGENERATOR=${CMAKE_GENERATOR}"
     "-DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}"
@@ -18,3 +26,4 @@ add_test(NAME install:consumer
     -P "${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake")
 set_tests_properties(install:consumer PROPERTIES LABELS install TIMEOUT 600)
 unset(_dd_opt_bt)
+unset(_dd_opt_with_components)

@@ -5,12 +5,18 @@
 #   2. configure project/ (an outside project: find_package(dd_opt CONFIG REQUIRED)) in a fresh
 #      build folder with -DCMAKE_PREFIX_PATH=<prefix>, with the same compiler, flags and
 #      generator as the build under test, and check that it found dd_opt in that prefix;
-#   3. build it; 4. run it.
-# Inputs (-D): DD_OPT_BUILD_DIR, CONSUMER_SOURCE_DIR, WORK_DIR, GENERATOR, MAKE_PROGRAM,
-#              CXX_COMPILER, BUILD_TYPE, CXX_FLAGS, CXX_FLAGS_CONFIG, EXE_LINKER_FLAGS.
+#   3. build it; 4. run its programs (with WITH_COMPONENTS: also the ones that use the problem
+#      components mesh, elastodynamics and uv);
+#   5. configure unknown_component/ (COMPONENTS uv nonsense), which must fail naming "nonsense".
+# Step 1 also checks that no header of dd_opt::core (core/ diff/ energy/ objective/ assembly/
+# line_search/ stopping/ parallel/), of linear/ or decomposition/partitioner.hpp includes a METIS,
+# CHOLMOD, nlohmann/json or <dlfcn.h> header: those stay in the compiled libraries.
+# Inputs (-D): DD_OPT_BUILD_DIR, CONSUMER_SOURCE_DIR, UNKNOWN_COMPONENT_SOURCE_DIR, WORK_DIR,
+#              GENERATOR, MAKE_PROGRAM, CXX_COMPILER, BUILD_TYPE, CXX_FLAGS, CXX_FLAGS_CONFIG,
+#              EXE_LINKER_FLAGS, WITH_COMPONENTS (ON when the problem libraries were built).
 cmake_minimum_required(VERSION 3.22)
 
-foreach(var DD_OPT_BUILD_DIR CONSUMER_SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER)
+foreach(var DD_OPT_BUILD_DIR CONSUMER_SOURCE_DIR UNKNOWN_COMPONENT_SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER)
   if(NOT DEFINED ${var} OR "${${var}}" STREQUAL "")
     message(FATAL_ERROR "run_consumer.cmake: -D${var}=... is required")
   endif()
@@ -51,14 +57,45 @@ if(NOT n EQUAL 1)
   message(FATAL_ERROR "[consumer] expected one dd_optConfig.cmake under ${staged}, found: ${config_files}")
 endif()
 get_filename_component(config_dir "${config_files}" DIRECTORY)
-foreach(f dd_optConfigVersion.cmake dd_optTargets.cmake FindCHOLMOD.cmake FindMETIS.cmake)
+set(package_files dd_optConfigVersion.cmake dd_optTargets.cmake FindCHOLMOD.cmake FindMETIS.cmake)
+set(headers assembly/element_objective.hpp energy/nodal_quadratic.hpp core/types.hpp
+  linear/sparse_cholesky.hpp linear/blas_threads.hpp decomposition/partitioner.hpp solvers/summary.hpp)
+set(libraries dd_opt_linear dd_opt_decomposition)
+set(components mesh isotropic elastodynamics render deform uv)
+if(WITH_COMPONENTS)
+  foreach(c IN LISTS components)
+    list(APPEND package_files dd_opt_${c}Targets.cmake)
+  endforeach()
+  list(APPEND headers mesh/mesh.hpp mesh/tetgen.hpp isotropic/simplex_energy.hpp elastodynamics/simulation.hpp
+    elastodynamics/scene.hpp render/image.hpp deform/deform.hpp uv/parameterize.hpp)
+  list(APPEND libraries dd_opt_mesh dd_opt_elastodynamics dd_opt_render dd_opt_deform dd_opt_uv)
+endif()
+foreach(f IN LISTS package_files)
   if(NOT EXISTS "${config_dir}/${f}")
     message(FATAL_ERROR "[consumer] ${f} is not installed beside ${config_files}")
   endif()
 endforeach()
-foreach(h assembly/element_objective.hpp energy/nodal_quadratic.hpp core/types.hpp)
+foreach(h IN LISTS headers)
   if(NOT EXISTS "${staged}/include/dd_opt/${h}")
     message(FATAL_ERROR "[consumer] header dd_opt/${h} is not installed under ${staged}/include")
+  endif()
+endforeach()
+foreach(lib IN LISTS libraries)
+  file(GLOB_RECURSE found_lib "${staged}/*/lib${lib}.a" "${staged}/*/${lib}.lib")
+  if(NOT found_lib)
+    message(FATAL_ERROR "[consumer] library ${lib} is not installed under ${staged}")
+  endif()
+endforeach()
+# The third-party headers that only the compiled libraries may see.
+set(core_headers "${staged}/include/dd_opt/decomposition/partitioner.hpp")
+foreach(d core diff energy objective assembly line_search stopping parallel linear)
+  file(GLOB_RECURSE in_dir "${staged}/include/dd_opt/${d}/*.hpp")
+  list(APPEND core_headers ${in_dir})
+endforeach()
+foreach(h IN LISTS core_headers)
+  file(STRINGS "${h}" bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](metis\\.h|cholmod[^>\"]*|Eigen/CholmodSupport|nlohmann/json\\.hpp|dlfcn\\.h)[>\"]")
+  if(bad)
+    message(FATAL_ERROR "[consumer] ${h} includes a header of a private dependency: ${bad}")
   endif()
 endforeach()
 file(RENAME "${staged}" "${prefix}")   # relocatable: nothing may refer to the staging path
@@ -71,6 +108,11 @@ set(configure_args
   "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
   "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}"
   "-DCMAKE_EXE_LINKER_FLAGS=${EXE_LINKER_FLAGS}")
+if(WITH_COMPONENTS)
+  list(APPEND configure_args -DDD_OPT_CONSUMER_COMPONENTS=ON)
+else()
+  list(APPEND configure_args -DDD_OPT_CONSUMER_COMPONENTS=OFF)
+endif()
 if(MAKE_PROGRAM)
   list(APPEND configure_args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
 endif()
@@ -89,5 +131,25 @@ endif()
 
 # ---- 3. build, 4. run ---------------------------------------------------------------------------
 run(build "${CMAKE_COMMAND}" --build "${build}" ${config_args})
-find_program(exe dd_opt_consumer PATHS "${build}" "${build}/${BUILD_TYPE}" NO_DEFAULT_PATH REQUIRED)
-run(run "${exe}")
+set(programs dd_opt_consumer)
+if(WITH_COMPONENTS)
+  list(APPEND programs dd_opt_consumer_elastodynamics dd_opt_consumer_uv)
+endif()
+foreach(program IN LISTS programs)
+  find_program(exe_${program} ${program} PATHS "${build}" "${build}/${BUILD_TYPE}" NO_DEFAULT_PATH REQUIRED)
+  run(run "${exe_${program}}")
+endforeach()
+
+# ---- 5. an unknown component must fail find_package, naming it -------------------------------
+message(STATUS "[consumer] unknown component: configuring ${UNKNOWN_COMPONENT_SOURCE_DIR} (must fail)")
+execute_process(COMMAND "${CMAKE_COMMAND}" -S "${UNKNOWN_COMPONENT_SOURCE_DIR}" -B "${WORK_DIR}/unknown" -G "${GENERATOR}"
+    "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "[consumer] find_package(dd_opt COMPONENTS uv nonsense) succeeded; it must fail")
+endif()
+string(FIND "${out}${err}" "unknown dd_opt component 'nonsense'" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "[consumer] find_package(dd_opt COMPONENTS uv nonsense) failed without naming the component:\n${out}${err}")
+endif()
+message(STATUS "[consumer] unknown component: failed as expected")
