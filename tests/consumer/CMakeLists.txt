@@ -12,6 +12,7 @@ endif()
 add_test(NAME install:consumer
   COMMAND "${CMAKE_COMMAND}"
     "-DDD_OPT_BUILD_DIR=${PROJECT_BINARY_DIR}"
+    "-DDATA_DIR=${PROJECT_SOURCE_DIR}/data"
     "-DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project"
     "-DUNKNOWN_COMPONENT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/unknown_component"
     "-DWITH_COMPONENTS=${_dd_opt_with_components}"

@@ -13,10 +13,11 @@
 # CHOLMOD, nlohmann/json or <dlfcn.h> header: those stay in the compiled libraries.
 # Inputs (-D): DD_OPT_BUILD_DIR, CONSUMER_SOURCE_DIR, UNKNOWN_COMPONENT_SOURCE_DIR, WORK_DIR,
 #              GENERATOR, MAKE_PROGRAM, CXX_COMPILER, BUILD_TYPE, CXX_FLAGS, CXX_FLAGS_CONFIG,
-#              EXE_LINKER_FLAGS, WITH_COMPONENTS (ON when the problem libraries were built).
+#              EXE_LINKER_FLAGS, WITH_COMPONENTS (ON when the problem libraries were built),
+#              DATA_DIR (the repository's data/: the uv program parameterizes cat_f1500.obj).
 cmake_minimum_required(VERSION 3.22)
 
-foreach(var DD_OPT_BUILD_DIR CONSUMER_SOURCE_DIR UNKNOWN_COMPONENT_SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER)
+foreach(var DD_OPT_BUILD_DIR CONSUMER_SOURCE_DIR UNKNOWN_COMPONENT_SOURCE_DIR WORK_DIR DATA_DIR GENERATOR CXX_COMPILER)
   if(NOT DEFINED ${var} OR "${${var}}" STREQUAL "")
     message(FATAL_ERROR "run_consumer.cmake: -D${var}=... is required")
   endif()
@@ -135,9 +136,10 @@ set(programs dd_opt_consumer)
 if(WITH_COMPONENTS)
   list(APPEND programs dd_opt_consumer_elastodynamics dd_opt_consumer_uv)
 endif()
+set(args_dd_opt_consumer_uv "${DATA_DIR}/cat_f1500.obj")
 foreach(program IN LISTS programs)
   find_program(exe_${program} ${program} PATHS "${build}" "${build}/${BUILD_TYPE}" NO_DEFAULT_PATH REQUIRED)
-  run(run "${exe_${program}}")
+  run(run "${exe_${program}}" ${args_${program}})
 endforeach()
 
 # ---- 5. an unknown component must fail find_package, naming it -------------------------------

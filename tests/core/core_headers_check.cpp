@@ -1,21 +1,29 @@
 // Compiled against dd_opt::core alone (no linear, decomposition or nlohmann_json on the include or
 // link line; tests/core/CMakeLists.txt): every core header must compile on its own dependencies, and
-// none may pull in a header of the compiled parts' private dependencies. The partitioner header
-// (dd_opt::decomposition) and the linear headers (dd_opt::linear) are checked the same way.
+// none may pull in a header of the compiled parts' private dependencies. The headers of
+// decomposition/, initial_inverse/ and linear/ (dd_opt::decomposition and dd_opt::linear; they
+// link no more than those at the end) are checked the same way: only solvers/ needs nlohmann/json.
 #include "dd_opt/assembly/element_coloring.hpp"
 #include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/core/timing.hpp"
 #include "dd_opt/core/types.hpp"
+#include "dd_opt/diff/auto_element_energy.hpp"
 #include "dd_opt/diff/dual.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
 #include "dd_opt/diff/psd_projection.hpp"
-#include "dd_opt/energy/auto_element_energy.hpp"
 #include "dd_opt/energy/element_energy.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
 #include "dd_opt/line_search/backtracking.hpp"
 #include "dd_opt/objective/objective.hpp"
 #include "dd_opt/parallel/shared_memory_backend.hpp"
+#include "dd_opt/parallel/subdomain_backend.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
+#include "dd_opt/decomposition/decomposition.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
+#include "dd_opt/initial_inverse/decomposed_inverse.hpp"
+#include "dd_opt/initial_inverse/incomplete_cholesky_inverse.hpp"
+#include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
+#include "dd_opt/linear/shifted_factorization.hpp"
 #include "dd_opt/linear/blas_threads.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
 

@@ -9,6 +9,7 @@
 #include "dd_opt/isotropic/elasticity_models.hpp"
 #include "dd_opt/isotropic/laplacian.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/isotropic/switched_model.hpp"
 #include "dd_opt/mesh/geometry.hpp"
 #include "dd_opt/solvers/registry.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
@@ -26,40 +27,20 @@ namespace dd_opt::deform::detail {
 /// instantiates the objective and the whole method registry once instead of once per energy.
 /// Always a barrier model (Ψ = +∞ for det F ≤ 0): the line search then clamps every step to the
 /// largest non-inverting one, for ARAP too.
-struct DeformModel {
+struct DeformChoice {
   static constexpr bool kNeedsPositiveDeterminant = true;
   EnergyKind kind = EnergyKind::kSymmetricDirichlet;
   isotropic::NeoHookean nh;
 
-#define DD_OPT_DEFORM_DISPATCH(call)                                                         \
-  switch (kind) {                                                                            \
-    case EnergyKind::kSymmetricDirichlet: return isotropic::SymmetricDirichlet{}.call;       \
-    case EnergyKind::kArap: return isotropic::Arap{}.call;                                   \
-    case EnergyKind::kNeoHookean: break;                                                     \
-  }                                                                                          \
-  return nh.call;
-
-  template <int d>
-  double psi(const isotropic::Vec<d>& s) const {
-    DD_OPT_DEFORM_DISPATCH(template psi<d>(s))
+  template <class F>
+  decltype(auto) visit(F&& f) const {
+    switch (kind) {
+      case EnergyKind::kSymmetricDirichlet: return f(isotropic::SymmetricDirichlet{});
+      case EnergyKind::kArap: return f(isotropic::Arap{});
+      case EnergyKind::kNeoHookean: break;
+    }
+    return f(nh);
   }
-  template <int d>
-  isotropic::Vec<d> dpsi(const isotropic::Vec<d>& s) const {
-    DD_OPT_DEFORM_DISPATCH(template dpsi<d>(s))
-  }
-  template <int d>
-  isotropic::Mat<d> d2psi(const isotropic::Vec<d>& s) const {
-    DD_OPT_DEFORM_DISPATCH(template d2psi<d>(s))
-  }
-  template <int d>
-  double flip_eigenvalue(int i, int j, const isotropic::Vec<d>& s) const {
-    DD_OPT_DEFORM_DISPATCH(template flip_eigenvalue<d>(i, j, s))
-  }
-  template <int d>
-  double twist_eigenvalue(int i, int j, const isotropic::Vec<d>& s) const {
-    DD_OPT_DEFORM_DISPATCH(template twist_eigenvalue<d>(i, j, s))
-  }
-#undef DD_OPT_DEFORM_DISPATCH
 
   /// κ of the lbfgs-pd / AQP proxy κ·L: the largest rest eigenvalue of a non-rotational mode
   /// for SD (8) and ARAP (2), and 2μ + λ (as elastodynamics' L-BFGS-PD) for neo-Hookean.
@@ -72,6 +53,7 @@ struct DeformModel {
     return 2.0 * nh.mu + nh.lambda;
   }
 };
+using DeformModel = isotropic::SwitchedModel<DeformChoice>;
 
 /// The elements `x` (node-major DOFs) inverts (mesh::count_inverted, on a view of x).
 template <int d>

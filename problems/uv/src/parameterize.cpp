@@ -7,6 +7,7 @@
 #include "dd_opt/isotropic/laplacian.hpp"
 #include "dd_opt/isotropic/signed_svd.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/isotropic/switched_model.hpp"
 #include "dd_opt/solvers/registry.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
@@ -30,7 +31,7 @@ using isotropic::Vec;
 /// (and one instantiation of every solver) serves all energies. Every model is a barrier here:
 /// ARAP itself is finite on inverted faces, but a UV map must not flip, so ψ = +∞ for det J ≤ 0
 /// and the line search is clamped to the largest non-inverting step for ARAP too.
-struct UvModel {
+struct UvChoice {
   static constexpr bool kNeedsPositiveDeterminant = true;
   Energy kind = Energy::kSymmetricDirichlet;
 
@@ -45,32 +46,8 @@ struct UvModel {
     }
     return f(isotropic::SymmetricDirichlet{});
   }
-  template <int d>
-    requires(d == 2)
-  double psi(const Vec<d>& s) const {
-    return visit([&](const auto& m) { return m.template psi<d>(s); });
-  }
-  template <int d>
-    requires(d == 2)
-  Vec<d> dpsi(const Vec<d>& s) const {
-    return visit([&](const auto& m) -> Vec<d> { return m.template dpsi<d>(s); });
-  }
-  template <int d>
-    requires(d == 2)
-  Mat<d> d2psi(const Vec<d>& s) const {
-    return visit([&](const auto& m) -> Mat<d> { return m.template d2psi<d>(s); });
-  }
-  template <int d>
-    requires(d == 2)
-  double flip_eigenvalue(int i, int j, const Vec<d>& s) const {
-    return visit([&](const auto& m) { return m.template flip_eigenvalue<d>(i, j, s); });
-  }
-  template <int d>
-    requires(d == 2)
-  double twist_eigenvalue(int i, int j, const Vec<d>& s) const {
-    return visit([&](const auto& m) { return m.template twist_eigenvalue<d>(i, j, s); });
-  }
 };
+using UvModel = isotropic::SwitchedModel<UvChoice>;
 
 using Distortion = isotropic::SimplexEnergy<UvModel, 2>;
 
@@ -189,7 +166,7 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   const std::vector<Eigen::Matrix2d> frames = rest_frames(mesh, areas);
   std::vector<Distortion::Simplex> simplices(static_cast<size_t>(F.rows()));
   for (Eigen::Index t = 0; t < F.rows(); ++t) simplices[t] = {F(t, 0), F(t, 1), F(t, 2)};
-  const UvModel model{options.energy};
+  const UvModel model{{options.energy}};
   Distortion distortion(std::move(simplices), frames, areas, model);
   distortion.set_hessian_projection(options.hessian == UvHessian::kSecant ? isotropic::Projection::kSecant
                                                                           : isotropic::Projection::kClampNegative);

@@ -12,6 +12,7 @@
 /// | `density.hpp` | Ψ(F), P, exact / PSD-projected ∂P/∂F, `rest_tangent_frobenius_sq` |
 /// | `max_step.hpp` | largest non-inverting step of a triangle / tetrahedron |
 /// | `simplex_energy.hpp` | `SimplexEnergy<Model, d>`, an `ElementEnergy` over a simplicial mesh |
+/// | `switched_model.hpp` | `SwitchedModel<Choice>`, one of several models chosen at run time |
 
 #include "dd_opt/isotropic/density.hpp"
 #include "dd_opt/isotropic/laplacian.hpp"
@@ -19,4 +20,5 @@
 #include "dd_opt/isotropic/models.hpp"
 #include "dd_opt/isotropic/signed_svd.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/isotropic/switched_model.hpp"
 #include "dd_opt/isotropic/symmetric_eigen.hpp"
