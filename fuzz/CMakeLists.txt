@@ -15,7 +15,8 @@ add_library(dd_opt_fuzz_elastodynamics_io STATIC
   ${_elasto}/src/scene.cpp
   ${_elasto}/src/dot_script.cpp
   ${_elasto}/src/animation.cpp
-  ${_elasto}/src/checkpoint.cpp)
+  ${_elasto}/src/checkpoint.cpp
+  ${_elasto}/src/warm_start.cpp)
 target_include_directories(dd_opt_fuzz_elastodynamics_io PUBLIC ${_elasto}/include ${_elasto}/src)
 target_link_libraries(dd_opt_fuzz_elastodynamics_io PUBLIC dd_opt::dd_opt dd_opt_isotropic_headers dd_opt_mesh)
 
