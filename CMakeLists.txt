@@ -17,6 +17,7 @@ option(DD_OPT_BUILD_FUZZERS "Build the libFuzzer targets of the input readers (c
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(dd_optDependencies)
+include(dd_optLibrary)
 
 # ---- The generic library -------------------------------------------------------------------
 # dd_opt::core (header-only): core/, diff/, energy/, objective/, assembly/, line_search/,
@@ -32,15 +33,16 @@ target_include_directories(dd_opt_core INTERFACE
 target_compile_features(dd_opt_core INTERFACE cxx_std_20)
 target_link_libraries(dd_opt_core INTERFACE Eigen3::Eigen TBB::tbb)
 
-# dd_opt::linear (linear/, CHOLMOD private) and dd_opt::decomposition (partitioners, METIS private).
+# dd_opt::linear (linear/, CHOLMOD private), dd_opt::decomposition (partitioners, METIS private)
+# and dd_opt::json (JSON forms of summaries, nlohmann_json).
 add_subdirectory(src)
 
 # dd_opt::dd_opt: the umbrella, everything of include/dd_opt/. The solvers' headers (solvers/)
-# are header-only on top of core, linear and decomposition; their options and summaries are
-# nlohmann::json values (SolverSummary::options), hence nlohmann_json here.
+# are header-only on top of core, linear and decomposition and include no JSON header; a
+# summary's JSON form is dd_opt::json's.
 add_library(dd_opt INTERFACE)
 add_library(dd_opt::dd_opt ALIAS dd_opt)
-target_link_libraries(dd_opt INTERFACE dd_opt_core dd_opt_linear dd_opt_decomposition nlohmann_json::nlohmann_json)
+target_link_libraries(dd_opt INTERFACE dd_opt_core dd_opt_linear dd_opt_decomposition dd_opt_json)
 
 if(DD_OPT_BUILD_TESTS)
   enable_testing()

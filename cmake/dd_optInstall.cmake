@@ -7,7 +7,7 @@ include(CMakePackageConfigHelpers)
 set(DD_OPT_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/dd_opt)
 
 install(DIRECTORY include/dd_opt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS dd_opt_core dd_opt_linear dd_opt_decomposition dd_opt EXPORT dd_optTargets
+install(TARGETS dd_opt_core dd_opt_linear dd_opt_decomposition dd_opt_json dd_opt EXPORT dd_optTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT dd_optTargets NAMESPACE dd_opt:: DESTINATION ${DD_OPT_INSTALL_CMAKEDIR})
 

@@ -6,6 +6,7 @@
 
 #ifdef DD_OPT_HAVE_RENDER
 #include "dd_opt/render/render.hpp"
+#include "dd_opt/solvers/summary_json.hpp"
 #endif
 
 #include <nlohmann/json.hpp>
@@ -146,7 +147,7 @@ int run_uv(const UvArgs& a) {
                    {"setup_time_s", r.setup_time_s},
                    {"output", out.string()},
                    {"pictures", pictures}};
-  j["solver"] = s.to_json(false);
+  j["solver"] = dd_opt::to_json(s, false);
   if (!a.no_records) {
     auto& rec = j["records"] = nlohmann::json::array();
     double t = 0.0;

@@ -9,8 +9,9 @@
 #      components mesh, elastodynamics and uv);
 #   5. configure unknown_component/ (COMPONENTS uv nonsense), which must fail naming "nonsense".
 # Step 1 also checks that no header of dd_opt::core (core/ diff/ energy/ objective/ assembly/
-# line_search/ stopping/ parallel/), of linear/ or decomposition/partitioner.hpp includes a METIS,
-# CHOLMOD, nlohmann/json or <dlfcn.h> header: those stay in the compiled libraries.
+# line_search/ stopping/ parallel/), of linear/, of solvers/ (but summary_json.hpp, dd_opt::json's)
+# or decomposition/partitioner.hpp includes a METIS, CHOLMOD, nlohmann/json or <dlfcn.h> header:
+# those stay in the compiled libraries.
 # Inputs (-D): DD_OPT_BUILD_DIR, CONSUMER_SOURCE_DIR, UNKNOWN_COMPONENT_SOURCE_DIR, WORK_DIR,
 #              GENERATOR, MAKE_PROGRAM, CXX_COMPILER, BUILD_TYPE, CXX_FLAGS, CXX_FLAGS_CONFIG,
 #              EXE_LINKER_FLAGS, WITH_COMPONENTS (ON when the problem libraries were built),
@@ -60,8 +61,9 @@ endif()
 get_filename_component(config_dir "${config_files}" DIRECTORY)
 set(package_files dd_optConfigVersion.cmake dd_optTargets.cmake FindCHOLMOD.cmake FindMETIS.cmake)
 set(headers assembly/element_objective.hpp energy/nodal_quadratic.hpp core/types.hpp
-  linear/sparse_cholesky.hpp linear/blas_threads.hpp decomposition/partitioner.hpp solvers/summary.hpp)
-set(libraries dd_opt_linear dd_opt_decomposition)
+  linear/sparse_cholesky.hpp linear/blas_threads.hpp decomposition/partitioner.hpp solvers/summary.hpp
+  solvers/summary_json.hpp core/option_record.hpp)
+set(libraries dd_opt_linear dd_opt_decomposition dd_opt_json)
 set(components mesh isotropic elastodynamics render deform uv)
 if(WITH_COMPONENTS)
   foreach(c IN LISTS components)
@@ -89,12 +91,13 @@ foreach(lib IN LISTS libraries)
 endforeach()
 # The third-party headers that only the compiled libraries may see.
 set(core_headers "${staged}/include/dd_opt/decomposition/partitioner.hpp")
-foreach(d core diff energy objective assembly line_search stopping parallel linear)
+foreach(d core diff energy objective assembly line_search stopping parallel linear solvers)
   file(GLOB_RECURSE in_dir "${staged}/include/dd_opt/${d}/*.hpp")
   list(APPEND core_headers ${in_dir})
 endforeach()
+list(REMOVE_ITEM core_headers "${staged}/include/dd_opt/solvers/summary_json.hpp")
 foreach(h IN LISTS core_headers)
-  file(STRINGS "${h}" bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](metis\\.h|cholmod[^>\"]*|Eigen/CholmodSupport|nlohmann/json\\.hpp|dlfcn\\.h)[>\"]")
+  file(STRINGS "${h}" bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](metis\\.h|cholmod[^>\"]*|Eigen/CholmodSupport|nlohmann/json(_fwd)?\\.hpp|dlfcn\\.h)[>\"]")
   if(bad)
     message(FATAL_ERROR "[consumer] ${h} includes a header of a private dependency: ${bad}")
   endif()

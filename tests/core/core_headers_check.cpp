@@ -1,10 +1,12 @@
 // Compiled against dd_opt::core alone (no linear, decomposition or nlohmann_json on the include or
 // link line; tests/core/CMakeLists.txt): every core header must compile on its own dependencies, and
 // none may pull in a header of the compiled parts' private dependencies. The headers of
-// decomposition/, initial_inverse/ and linear/ (dd_opt::decomposition and dd_opt::linear; they
-// link no more than those at the end) are checked the same way: only solvers/ needs nlohmann/json.
+// decomposition/, initial_inverse/, linear/ and solvers/ (dd_opt::decomposition, dd_opt::linear;
+// they link no more than those at the end) are checked the same way. The one header that names
+// the JSON library, solvers/summary_json.hpp (dd_opt::json), is left out on purpose.
 #include "dd_opt/assembly/element_coloring.hpp"
 #include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/core/option_record.hpp"
 #include "dd_opt/core/timing.hpp"
 #include "dd_opt/core/types.hpp"
 #include "dd_opt/diff/auto_element_energy.hpp"
@@ -26,6 +28,14 @@
 #include "dd_opt/linear/shifted_factorization.hpp"
 #include "dd_opt/linear/blas_threads.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
+#include "dd_opt/solvers/aqp.hpp"
+#include "dd_opt/solvers/descent_loop.hpp"
+#include "dd_opt/solvers/gsdd.hpp"
+#include "dd_opt/solvers/lbfgs.hpp"
+#include "dd_opt/solvers/projected_newton.hpp"
+#include "dd_opt/solvers/registry.hpp"
+#include "dd_opt/solvers/solve_book.hpp"
+#include "dd_opt/solvers/summary.hpp"
 
 #if defined(METIS_VER_MAJOR) || defined(IDXTYPEWIDTH)
 #error "a dd_opt::core / decomposition header includes <metis.h>"
@@ -33,7 +43,7 @@
 #if defined(CHOLMOD_MAIN_VERSION) || defined(EIGEN_CHOLMODSUPPORT_MODULE_H)
 #error "a dd_opt::core / linear header includes CHOLMOD"
 #endif
-#if defined(NLOHMANN_JSON_VERSION_MAJOR) || defined(INCLUDE_NLOHMANN_JSON_HPP_)
+#if defined(NLOHMANN_JSON_VERSION_MAJOR) || defined(INCLUDE_NLOHMANN_JSON_HPP_) || defined(INCLUDE_NLOHMANN_JSON_FWD_HPP_)
 #error "a dd_opt::core header includes nlohmann/json"
 #endif
 #if defined(RTLD_DEFAULT)

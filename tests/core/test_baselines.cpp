@@ -7,16 +7,27 @@
 #include "dd_opt/initial_inverse/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 #include "dd_opt/solvers/registry.hpp"
+#include "dd_opt/solvers/summary_json.hpp"
 #include "dense_operator.hpp"
 #include "spring_net.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <limits>
+#include <optional>
+#include <string_view>
 
 using namespace dd_opt;
 using test_support::SpringNet;
 
 namespace {
+/// The summary's recorded option `name` if it holds a T; nullopt otherwise.
+template <class T>
+std::optional<T> option(const SolverSummary& s, std::string_view name) {
+  const T* v = s.options.get<T>(name);
+  return v ? std::optional<T>(*v) : std::nullopt;
+}
 
 auto make_problem(const SpringNet& net) {
   ElementObjective obj(net.num_nodes(), net.pull(0.05, 0.3, -2.0), net.springs);
@@ -490,8 +501,8 @@ TEST_CASE("the registry's dot honours the caller's line search and initial step,
   base.stopping.gradient_tolerance = 1e-9;
   const SolverSummary s_default = run(base);
   REQUIRE(s_default.converged());
-  CHECK(s_default.options == base.to_json());
-  CHECK(s_default.options["initial_step"] == "quadratic_model");
+  CHECK(s_default.options == base.record());
+  CHECK(option<std::string>(s_default, "initial_step") == "quadratic_model");
 
   LbfgsOptions strict = base;
   strict.line_search.armijo = 0.4375;
@@ -502,12 +513,12 @@ TEST_CASE("the registry's dot honours the caller's line search and initial step,
   const SolverSummary s_strict = run(strict);
   INFO(s_strict.brief_report());
   CHECK(s_strict.converged());
-  CHECK(s_strict.options["line_search"]["armijo"] == 0.4375);
-  CHECK(s_strict.options["line_search"]["shrink"] == 0.125);
-  CHECK(s_strict.options["model_step_min"] == 0.015625);
-  CHECK(s_strict.options["model_step_max"] == 0.5);
-  CHECK(s_strict.options["curvature_threshold"] == 1e-6);
-  CHECK(s_strict.options == strict.to_json());
+  CHECK(option<double>(s_strict, "line_search.armijo") == 0.4375);
+  CHECK(option<double>(s_strict, "line_search.shrink") == 0.125);
+  CHECK(option<double>(s_strict, "model_step_min") == 0.015625);
+  CHECK(option<double>(s_strict, "model_step_max") == 0.5);
+  CHECK(option<double>(s_strict, "curvature_threshold") == 1e-6);
+  CHECK(s_strict.options == strict.record());
   // The settings matter: the solve is not the default one (it used to be, iteration for iteration).
   CHECK((s_strict.iterations != s_default.iterations ||
          s_strict.line_search_evaluations != s_default.line_search_evaluations));
@@ -515,12 +526,12 @@ TEST_CASE("the registry's dot honours the caller's line search and initial step,
   LbfgsOptions unit = base;
   unit.initial_step = InitialStep::kUnit;
   const SolverSummary s_unit = run(unit);
-  CHECK(s_unit.options["initial_step"] == "unit");
+  CHECK(option<std::string>(s_unit, "initial_step") == "unit");
   INFO("default: " << s_default.brief_report() << ", unit step: " << s_unit.brief_report());
   CHECK(s_unit.final_gradient_norm != s_default.final_gradient_norm);  // another path (same count on this net)
   // The summary's JSON and full report carry them.
-  CHECK(s_strict.to_json(false)["options"]["line_search"]["armijo"] == 0.4375);
-  CHECK(s_strict.full_report().find("\"armijo\":0.4375") != std::string::npos);
+  CHECK(to_json(s_strict, false)["options"]["line_search"]["armijo"] == 0.4375);
+  CHECK(s_strict.full_report().find("line_search.armijo=0.4375") != std::string::npos);
 }
 
 TEST_CASE("the registry refuses a context field a method does not use, naming it") {
@@ -578,7 +589,9 @@ TEST_CASE("the registry refuses a context field a method does not use, naming it
     MethodContext<P> c = context;
     c.options = registry.default_options("gsdd");
     c.coarse_basis = Eigen::MatrixXd::Ones(obj.num_dofs(), 1);
-    CHECK(refusal("gsdd", c).find("coarse_basis") != std::string::npos);
+    CHECK(refusal("gsdd", c).find("coarse_basis (set to {coarse_basis.rows=" + std::to_string(obj.num_dofs()) +
+                                  ", coarse_basis.cols=1}, its default {coarse_basis.rows=0, coarse_basis.cols=0})") !=
+          std::string::npos);
     CHECK(refusal("lbfgs-jh", c).find("coarse_basis") != std::string::npos);
     c.coarse_basis.resize(0, 0);
     c.condition_estimate = 50.0;
@@ -594,6 +607,48 @@ TEST_CASE("the registry refuses a context field a method does not use, naming it
     CHECK(refusal("aqp", c).find("fallback") != std::string::npos);
     CHECK(refusal("lbfgs-h", c).empty());
   }
+}
+
+TEST_CASE("an option record keeps names, types and order, selects groups and nests into JSON by its dotted names") {
+  OptionRecord r;
+  r.add("history", 5);
+  r.add("stopping.gradient_tolerance", 1e-5);
+  r.add("stopping.max_iterations", 100);
+  r.add("initial_step", "unit");
+  r.add("callback", false);
+  OptionRecord refresh;
+  refresh.add("interval", 3);
+  r.add_group("in_solve_refresh", refresh);
+  REQUIRE(r.size() == 6);
+  CHECK(r.entries()[5].name == "in_solve_refresh.interval");
+  CHECK(*r.get<long long>("history") == 5);
+  CHECK(r.get<double>("history") == nullptr);  // an integer, not a real
+  CHECK(r.get<long long>("stopping") == nullptr);
+  CHECK(r.select("stopping").size() == 2);
+  CHECK(r.select("stop").empty());  // a group is a whole name part
+  CHECK(r.to_string() ==
+        "history=5, stopping.gradient_tolerance=1e-05, stopping.max_iterations=100, initial_step=\"unit\", "
+        "callback=false, in_solve_refresh.interval=3");
+  CHECK(to_string(OptionValue(50.0)) == "50.0");
+  CHECK(to_string(OptionValue(0.1)) == "0.1");
+  CHECK(to_string(OptionValue(-std::numeric_limits<double>::infinity())) == "-inf");
+
+  const nlohmann::json j = to_json(r);
+  CHECK(j == nlohmann::json::parse(R"({"history": 5, "stopping": {"gradient_tolerance": 1e-5, "max_iterations": 100},
+                                       "initial_step": "unit", "callback": false, "in_solve_refresh": {"interval": 3}})"));
+  CHECK(j["history"].is_number_integer());
+  CHECK(j["stopping"]["gradient_tolerance"].is_number_float());
+
+  OptionRecord clash = r;
+  clash.add("history.length", 2);  // "history" is a value
+  CHECK_THROWS_WITH_AS(to_json(clash), doctest::Contains("\"history.length\""), std::invalid_argument);
+  OptionRecord twice;
+  twice.add("a.b", 1);
+  twice.add("a", 2);  // "a" is a group
+  CHECK_THROWS_AS(to_json(twice), std::invalid_argument);
+  OptionRecord empty_part;
+  empty_part.add("a..b", 1);
+  CHECK_THROWS_AS(to_json(empty_part), std::invalid_argument);
 }
 
 TEST_CASE("every solver entry point records the options it ran with") {
@@ -614,12 +669,12 @@ TEST_CASE("every solver entry point records the options it ran with") {
     o.callback = count;
     Vector x = net.rest_positions;
     const SolverSummary s = solve_projected_newton(obj, x, o);
-    CHECK(s.options == o.to_json());
-    CHECK(s.options["line_search"]["max_evaluations"] == 33);
-    CHECK(s.options["fallback"]["max_shifts"] == 7);
-    CHECK(s.options["linear_solver"] == std::string(to_string(o.linear_solver)));
-    CHECK(s.options["callback"] == true);
-    CHECK(s.options["stopping"]["gradient_tolerance"] == 1e-9);
+    CHECK(s.options == o.record());
+    CHECK(option<long long>(s, "line_search.max_evaluations") == 33);
+    CHECK(option<long long>(s, "fallback.max_shifts") == 7);
+    CHECK(option<std::string>(s, "linear_solver") == std::string(to_string(o.linear_solver)));
+    CHECK(option<bool>(s, "callback") == true);
+    CHECK(option<double>(s, "stopping.gradient_tolerance") == 1e-9);
   }
   {
     LbfgsOptions o;
@@ -630,16 +685,16 @@ TEST_CASE("every solver entry point records the options it ran with") {
     Vector x = net.rest_positions;
     LaggedHessianInverse<P> op;
     const SolverSummary s = solve_lbfgs(obj, x, op, o);
-    CHECK(s.options == o.to_json());
-    CHECK(s.options["history"] == 3);
-    CHECK(s.options["keep_records"] == false);
-    CHECK(s.options["callback"] == false);
-    CHECK(s.options["in_solve_refresh"]["interval"] == 6);
-    CHECK(s.options["in_solve_refresh"]["energy_drop"] == 0.25);
+    CHECK(s.options == o.record());
+    CHECK(option<long long>(s, "history") == 3);
+    CHECK(option<bool>(s, "keep_records") == false);
+    CHECK(option<bool>(s, "callback") == false);
+    CHECK(option<long long>(s, "in_solve_refresh.interval") == 6);
+    CHECK(option<double>(s, "in_solve_refresh.energy_drop") == 0.25);
     o.history = -1;  // refused options are recorded too
     const SolverSummary bad = solve_lbfgs(obj, x, op, o);
     CHECK(bad.termination == TerminationType::kInvalidOptions);
-    CHECK(bad.options["history"] == -1);
+    CHECK(option<long long>(bad, "history") == -1);
   }
   {
     GsddOptions o;
@@ -649,9 +704,9 @@ TEST_CASE("every solver entry point records the options it ran with") {
     Vector x = net.rest_positions;
     auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{2});
     const SolverSummary s = solve_gsdd(obj, x, op, o);
-    CHECK(s.options == o.to_json());
-    CHECK(s.options["stopping"]["max_iterations"] == 77);
-    CHECK(s.options["in_solve_refresh"]["interval"] == 5);
+    CHECK(s.options == o.record());
+    CHECK(option<long long>(s, "stopping.max_iterations") == 77);
+    CHECK(option<long long>(s, "in_solve_refresh.interval") == 5);
   }
   {
     AqpOptions o;
@@ -664,10 +719,10 @@ TEST_CASE("every solver entry point records the options it ran with") {
     obj.value_gradient_hessian(net.rest_positions, g, H);
     FixedMatrixInverse proxy(H);
     const SolverSummary s = solve_aqp(obj, x, proxy, o);
-    CHECK(s.options == o.to_json());
-    CHECK(s.options["condition_estimate"] == 123.0);
-    CHECK(s.options["line_search"]["armijo"] == 1e-3);
-    CHECK(s.to_json(false)["options"] == o.to_json());
+    CHECK(s.options == o.record());
+    CHECK(option<double>(s, "condition_estimate") == 123.0);
+    CHECK(option<double>(s, "line_search.armijo") == 1e-3);
+    CHECK(to_json(s, false)["options"] == to_json(o.record()));
   }
   CHECK(calls > 0);
 }

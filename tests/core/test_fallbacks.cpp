@@ -7,7 +7,10 @@
 #include "dd_opt/solvers/lbfgs.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 #include "dd_opt/solvers/registry.hpp"
+#include "dd_opt/solvers/summary_json.hpp"
 #include "spring_net.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <stdexcept>
 
@@ -130,7 +133,7 @@ TEST_CASE("PN stops at an indefinite Hessian without fallbacks and solves throug
     CHECK(on.records.back().hessian_shift < 1e-3 * largest);
     // More factorizations than iterations: the failed ones count too.
     CHECK(on.factorizations > on.iterations);
-    const nlohmann::json j = on.to_json();
+    const nlohmann::json j = to_json(on);
     CHECK(j["regularized_iterations"] == on.regularized_iterations);
     CHECK(j["gradient_descent_iterations"] == 0);
     CHECK(j["records"][1]["hessian_shift"] == on.records[1].hessian_shift);
@@ -153,7 +156,7 @@ TEST_CASE("PN stops at an indefinite Hessian without fallbacks and solves throug
     int descents = 0;
     for (const auto& r : on.records) descents += r.gradient_descent;
     CHECK(descents == on.gradient_descent_iterations);
-    CHECK(on.to_json()["records"][1]["gradient_descent"] == true);
+    CHECK(to_json(on)["records"][1]["gradient_descent"] == true);
     CHECK(on.full_report().find("(gradient descent)") != std::string::npos);
 
     options.fallback.gradient_descent_last = false;

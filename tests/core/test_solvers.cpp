@@ -2,7 +2,10 @@
 
 #include "dd_opt/solvers/lbfgs.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
+#include "dd_opt/solvers/summary_json.hpp"
 #include "spring_net.hpp"
+
+#include <nlohmann/json.hpp>
 
 using namespace dd_opt;
 using test_support::SpringNet;
@@ -128,7 +131,7 @@ TEST_CASE("the callback can stop a solve, and invalid options are reported") {
   s = solve_lbfgs(obj, x, op, options);
   CHECK(s.termination == TerminationType::kInvalidOptions);
   CHECK(s.message.find("history") != std::string::npos);
-  CHECK(s.to_json()["termination"] == "invalid_options");
+  CHECK(to_json(s)["termination"] == "invalid_options");
 }
 
 TEST_CASE("characteristic-norm target is tol² · stiffness · geometry · (n − n_fixed)/n · (Σa)² · h⁴") {
@@ -258,7 +261,7 @@ TEST_CASE("function_tolerance ends a solve whose energy stops changing, as not c
   };
   CHECK(rel(s.records.size() - 1) <= 1e-6);
   for (std::size_t k = 1; k + 1 < s.records.size(); ++k) CHECK(rel(k) > 1e-6);
-  CHECK(s.to_json()["termination"] == "function_tolerance");
+  CHECK(to_json(s)["termination"] == "function_tolerance");
 
   options.stopping.function_tolerance = 1.0;
   CHECK(solve_lbfgs(obj, x, op, options).termination == TerminationType::kInvalidOptions);

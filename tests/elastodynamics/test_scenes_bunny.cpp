@@ -97,6 +97,12 @@ TEST_CASE("two runs give identical results, and a resumed run is bit-identical")
   for (const char* key : {"frame", "iterations", "converged", "grad_norm", "target", "time_s"})
     CHECK(j["frames"][0].contains(key));
   for (const char* key : {"total_time_s", "mean_time_per_frame_s", "mean_iterations_per_frame"}) CHECK(j.contains(key));
+  // The options DOT's solves ran with, nested at the dots of their names; the resumed run keeps them.
+  CHECK(j["solver_options"]["history"] == 5);
+  CHECK(j["solver_options"]["initial_step"] == "quadratic_model");
+  CHECK(j["solver_options"]["line_search"]["armijo"] == 0.0);
+  CHECK(j["solver_options"]["stopping"].contains("gradient_tolerance"));
+  CHECK(j["solver_options"] == a.summary["solver_options"]);
   fs::remove_all(dir);
 }
 

@@ -16,6 +16,7 @@
 /// (incomplete_cholesky_inverse.hpp) and the domain-decomposed one of DOT
 /// (decomposed_inverse.hpp) live beside it.
 
+#include "dd_opt/core/option_record.hpp"
 #include "dd_opt/core/timing.hpp"
 #include "dd_opt/linear/shifted_factorization.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
@@ -173,6 +174,14 @@ struct InSolveRefresh {
     if (interval < 0) return fail("refresh interval must be >= 0");
     if (!(energy_drop >= 0.0 && energy_drop < 1.0)) return fail("refresh energy drop must be in [0, 1)");
     return true;
+  }
+
+  /// Every field, named as here.
+  OptionRecord record() const {
+    OptionRecord r;
+    r.add("interval", interval);
+    r.add("energy_drop", energy_drop);
+    return r;
   }
 };
 

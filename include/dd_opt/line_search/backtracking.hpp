@@ -20,6 +20,7 @@
 /// norm is smaller than at x (an extra gradient evaluation, for at most
 /// `max_gradient_checks` trials of a search, only in that regime).
 
+#include "dd_opt/core/option_record.hpp"
 #include "dd_opt/objective/objective.hpp"
 
 #include <algorithm>
@@ -47,6 +48,18 @@ struct LineSearchOptions {
     if (!(roundoff_tolerance >= 0.0 && roundoff_tolerance < 1e-3))
       return fail("line_search.roundoff_tolerance must be in [0, 1e-3)");
     return true;
+  }
+
+  /// Every field, named as here.
+  OptionRecord record() const {
+    OptionRecord r;
+    r.add("armijo", armijo);
+    r.add("shrink", shrink);
+    r.add("max_evaluations", max_evaluations);
+    r.add("feasible_step_fraction", feasible_step_fraction);
+    r.add("roundoff_tolerance", roundoff_tolerance);
+    r.add("max_gradient_checks", max_gradient_checks);
+    return r;
   }
 };
 

@@ -20,6 +20,7 @@
 ///
 /// Off (the default), nothing of this runs and every solver behaves exactly as without it.
 
+#include "dd_opt/core/option_record.hpp"
 #include "dd_opt/core/types.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
 
@@ -60,6 +61,17 @@ struct FallbackOptions {
   /// δ of shift level `level` (1-based: level 1 is `initial_shift`); 0 for level 0 (unshifted).
   double shift(int level) const { return level <= 0 ? 0.0 : initial_shift * std::pow(growth, level - 1); }
   double largest_shift() const { return shift(max_shifts); }
+
+  /// Every field, named as here.
+  OptionRecord record() const {
+    OptionRecord r;
+    r.add("enabled", enabled);
+    r.add("initial_shift", initial_shift);
+    r.add("growth", growth);
+    r.add("max_shifts", max_shifts);
+    r.add("gradient_descent_last", gradient_descent_last);
+    return r;
+  }
 };
 
 namespace detail {

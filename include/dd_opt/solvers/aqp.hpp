@@ -52,11 +52,11 @@ struct AqpOptions : SolverOptions {
     return true;
   }
 
-  /// `SolverOptions::to_json()` and κ, named as here.
-  nlohmann::json to_json() const {
-    nlohmann::json j = SolverOptions::to_json();
-    j["condition_estimate"] = condition_estimate;
-    return j;
+  /// `SolverOptions::record()` and κ, named as here.
+  OptionRecord record() const {
+    OptionRecord r = SolverOptions::record();
+    r.add("condition_estimate", condition_estimate);
+    return r;
   }
 };
 
@@ -118,13 +118,13 @@ SolverSummary solve_aqp(const P& objective, Vector& x, Op& op, const AqpOptions&
                         std::string name = "aqp") {
   SolverSummary summary;
   summary.solver = name;
-  summary.options = options.to_json();
+  summary.options = options.record();
   if (!validate_solve(options, objective, x, summary)) return summary;
   const int factorizations_before = op.factorizations();
   detail::AqpDirection<P, Op> strategy(op, options);
   summary = run_descent_loop(objective, x, strategy, options, std::move(name));
   summary.factorizations = op.factorizations() - factorizations_before;
-  summary.options = options.to_json();
+  summary.options = options.record();
   return summary;
 }
 

@@ -42,23 +42,13 @@ struct SolverOptions {
 
   /// Every field, named as in the structs (the callback as whether one is set): what a
   /// solve records in `SolverSummary::options`.
-  nlohmann::json to_json() const {
-    return {{"stopping",
-             {{"gradient_tolerance", stopping.gradient_tolerance},
-              {"relative_gradient_tolerance", stopping.relative_gradient_tolerance},
-              {"function_tolerance", stopping.function_tolerance},
-              {"max_stalled_iterations", stopping.max_stalled_iterations},
-              {"max_iterations", stopping.max_iterations},
-              {"min_iterations", stopping.min_iterations}}},
-            {"line_search",
-             {{"armijo", line_search.armijo},
-              {"shrink", line_search.shrink},
-              {"max_evaluations", line_search.max_evaluations},
-              {"feasible_step_fraction", line_search.feasible_step_fraction},
-              {"roundoff_tolerance", line_search.roundoff_tolerance},
-              {"max_gradient_checks", line_search.max_gradient_checks}}},
-            {"callback", static_cast<bool>(callback)},
-            {"keep_records", keep_records}};
+  OptionRecord record() const {
+    OptionRecord r;
+    r.add_group("stopping", stopping.record());
+    r.add_group("line_search", line_search.record());
+    r.add("callback", static_cast<bool>(callback));
+    r.add("keep_records", keep_records);
+    return r;
   }
 };
 

@@ -56,11 +56,11 @@ struct GsddOptions : SolverOptions {
     return SolverOptions::validate(error) && in_solve_refresh.validate(error);
   }
 
-  /// `SolverOptions::to_json()` and the in-solve refreshes, named as here.
-  nlohmann::json to_json() const {
-    nlohmann::json j = SolverOptions::to_json();
-    j["in_solve_refresh"] = {{"interval", in_solve_refresh.interval}, {"energy_drop", in_solve_refresh.energy_drop}};
-    return j;
+  /// `SolverOptions::record()` and the in-solve refreshes, named as here.
+  OptionRecord record() const {
+    OptionRecord r = SolverOptions::record();
+    r.add_group("in_solve_refresh", in_solve_refresh.record());
+    return r;
   }
 };
 
@@ -74,7 +74,7 @@ template <SecondOrderObjective P, SubdomainBackend Backend>
 SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Backend>& op,
                          const GsddOptions& options = {}, std::string name = "GSDD") {
   SolveBook book(std::move(name), options.stopping, options.callback, options.keep_records);
-  book.summary.options = options.to_json();
+  book.summary.options = options.record();
   if (!validate_solve(options, objective, x, book.summary)) return book.summary;
   const int factorizations_before = op.factorizations();
   auto finish = [&]() {

@@ -48,16 +48,16 @@ struct LbfgsOptions : SolverOptions {
     return true;
   }
 
-  /// `SolverOptions::to_json()` and the L-BFGS fields, named as here.
-  nlohmann::json to_json() const {
-    nlohmann::json j = SolverOptions::to_json();
-    j["history"] = history;
-    j["initial_step"] = initial_step == InitialStep::kQuadraticModel ? "quadratic_model" : "unit";
-    j["model_step_min"] = model_step_min;
-    j["model_step_max"] = model_step_max;
-    j["in_solve_refresh"] = {{"interval", in_solve_refresh.interval}, {"energy_drop", in_solve_refresh.energy_drop}};
-    j["curvature_threshold"] = curvature_threshold;
-    return j;
+  /// `SolverOptions::record()` and the L-BFGS fields, named as here.
+  OptionRecord record() const {
+    OptionRecord r = SolverOptions::record();
+    r.add("history", history);
+    r.add("initial_step", initial_step == InitialStep::kQuadraticModel ? "quadratic_model" : "unit");
+    r.add("model_step_min", model_step_min);
+    r.add("model_step_max", model_step_max);
+    r.add_group("in_solve_refresh", in_solve_refresh.record());
+    r.add("curvature_threshold", curvature_threshold);
+    return r;
   }
 };
 
@@ -188,7 +188,7 @@ SolverSummary solve_lbfgs(const P& objective, Vector& x, Op& op, const LbfgsOpti
     s.solver = name.empty() ? "L-BFGS(" + op.name() + ")" : name;
     s.termination = TerminationType::kInvalidOptions;
     s.message = error;
-    s.options = options.to_json();
+    s.options = options.record();
     return s;
   }
   const int factorizations_before = op.factorizations();
@@ -196,7 +196,7 @@ SolverSummary solve_lbfgs(const P& objective, Vector& x, Op& op, const LbfgsOpti
   SolverSummary summary =
       run_descent_loop(objective, x, strategy, options, name.empty() ? "L-BFGS(" + op.name() + ")" : name);
   summary.factorizations = op.factorizations() - factorizations_before;
-  summary.options = options.to_json();
+  summary.options = options.record();
   return summary;
 }
 

@@ -22,27 +22,18 @@
 
 namespace dd_opt {
 
-/// Every field of the fallback chain's options, named as in the struct.
-inline nlohmann::json fallback_to_json(const FallbackOptions& f) {
-  return {{"enabled", f.enabled},
-          {"initial_shift", f.initial_shift},
-          {"growth", f.growth},
-          {"max_shifts", f.max_shifts},
-          {"gradient_descent_last", f.gradient_descent_last}};
-}
-
 struct ProjectedNewtonOptions : SolverOptions {
   LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
   FallbackOptions fallback;  ///< off by default: a failed factorization ends the solve
 
   bool validate(std::string* error) const { return SolverOptions::validate(error) && fallback.validate(error); }
 
-  /// `SolverOptions::to_json()`, the linear solver and the fallback chain, named as here.
-  nlohmann::json to_json() const {
-    nlohmann::json j = SolverOptions::to_json();
-    j["linear_solver"] = std::string(dd_opt::to_string(linear_solver));
-    j["fallback"] = fallback_to_json(fallback);
-    return j;
+  /// `SolverOptions::record()`, the linear solver and the fallback chain, named as here.
+  OptionRecord record() const {
+    OptionRecord r = SolverOptions::record();
+    r.add("linear_solver", dd_opt::to_string(linear_solver));
+    r.add_group("fallback", fallback.record());
+    return r;
   }
 };
 
@@ -166,13 +157,13 @@ SolverSummary solve_projected_newton(const P& objective, Vector& x, const Projec
     s.solver = "PN";
     s.termination = TerminationType::kInvalidOptions;
     s.message = error;
-    s.options = options.to_json();
+    s.options = options.record();
     return s;
   }
   detail::NewtonDirection<P> strategy(options.linear_solver, options.fallback);
   SolverSummary summary = run_descent_loop(objective, x, strategy, options, "PN");
   summary.factorizations = strategy.factorizations;
-  summary.options = options.to_json();
+  summary.options = options.record();
   return summary;
 }
 

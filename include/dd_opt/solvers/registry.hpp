@@ -141,26 +141,34 @@ struct MethodContext {
 };
 
 namespace detail {
-/// The choices of a context, as JSON: `options` (LbfgsOptions::to_json()) and the option-like
-/// context fields, each under its member's name. Keys of `MethodRegistry::uses` and of the
-/// refusals are JSON pointers into this without the leading slash ("options/history" is
-/// written "options.history").
+/// The choices of a context as one record: `options` (LbfgsOptions::record()) under
+/// "options." and the option-like context fields, each under its member's name
+/// ("linear_solver", "fallback.max_shifts", "coarse_basis.rows", ...). The fields named in
+/// `MethodRegistry::add`'s `unused` and `MethodRegistry::uses` select from this: a name or a
+/// group ("options.history", "coarse_basis").
 template <SecondOrderObjective P>
-nlohmann::json context_choices(const MethodContext<P>& c) {
-  return {{"options", c.options.to_json()},
-          {"linear_solver", std::string(dd_opt::to_string(c.linear_solver))},
-          {"fallback", fallback_to_json(c.fallback)},
-          {"refresh", c.refresh == HessianRefresh::kManual ? "manual" : "every_solve"},
-          {"overlap_layers", c.overlap_layers},
-          {"coarse_basis", {{"rows", c.coarse_basis.rows()}, {"cols", c.coarse_basis.cols()}}},
-          {"condition_estimate", c.condition_estimate}};
+OptionRecord context_choices(const MethodContext<P>& c) {
+  OptionRecord r;
+  r.add_group("options", c.options.record());
+  r.add("linear_solver", dd_opt::to_string(c.linear_solver));
+  r.add_group("fallback", c.fallback.record());
+  r.add("refresh", c.refresh == HessianRefresh::kManual ? "manual" : "every_solve");
+  r.add("overlap_layers", c.overlap_layers);
+  r.add("coarse_basis.rows", c.coarse_basis.rows());
+  r.add("coarse_basis.cols", c.coarse_basis.cols());
+  r.add("condition_estimate", c.condition_estimate);
+  return r;
 }
 
-inline nlohmann::json::json_pointer choice_pointer(const std::string& field) {
-  std::string p = "/" + field;
-  for (char& ch : p)
-    if (ch == '.') ch = '/';
-  return nlohmann::json::json_pointer(p);
+/// A selection of `context_choices` as text: the value alone for a single field, the group's
+/// "name=value, ..." in braces for several.
+inline std::string choice_text(const OptionRecord& selected, const std::string& field) {
+  if (selected.size() == 1 && selected.entries().front().name == field)
+    return to_string(selected.entries().front().value);
+  std::string out(1, '{');
+  out += selected.to_string();
+  out += '}';
+  return out;
 }
 }  // namespace detail
 
@@ -176,7 +184,7 @@ class MethodRegistry {
   void add(const std::string& name, std::string description, Factory factory, LbfgsOptions defaults = {},
            std::vector<std::string> unused = {}) {
     for (const auto& field : unused)
-      if (!detail::context_choices(MethodContext<P>{}).contains(detail::choice_pointer(field)))
+      if (detail::context_choices(MethodContext<P>{}).select(field).empty())
         throw std::invalid_argument("method \"" + name + "\": unknown context field \"" + field + "\"");
     entries_[name] = {std::move(description), std::move(factory), std::move(defaults), std::move(unused)};
   }
@@ -206,12 +214,13 @@ class MethodRegistry {
     if (!e.unused.empty()) {
       MethodContext<P> defaults;
       defaults.options = e.defaults;
-      const nlohmann::json given = detail::context_choices(context), wanted = detail::context_choices(defaults);
+      const OptionRecord given = detail::context_choices(context), wanted = detail::context_choices(defaults);
       for (const auto& field : e.unused) {
-        const auto ptr = detail::choice_pointer(field);
-        if (given.at(ptr) != wanted.at(ptr))
+        const OptionRecord g = given.select(field), w = wanted.select(field);
+        if (g != w)
           throw std::invalid_argument("method \"" + name + "\" does not use " + field + " (set to " +
-                                      given.at(ptr).dump() + ", its default " + wanted.at(ptr).dump() +
+                                      detail::choice_text(g, field) + ", its default " +
+                                      detail::choice_text(w, field) +
                                       "): leave it at the default, or choose a method that uses it");
       }
     }

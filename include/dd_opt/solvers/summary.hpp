@@ -1,11 +1,11 @@
 #pragma once
 /// @file
-/// What every solve returns: why it stopped, per-iteration records, counts and timings, with a
-/// brief and a full text report and a JSON form.
+/// What every solve returns: why it stopped, per-iteration records, counts, timings and the
+/// options it ran with, with a brief and a full text report. Its JSON form is written by
+/// solvers/summary_json.hpp (target dd_opt::json), so that no solver depends on a JSON library.
 
+#include "dd_opt/core/option_record.hpp"
 #include "dd_opt/core/timing.hpp"
-
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 
@@ -79,11 +79,11 @@ struct SolverSummary {
   int gradient_descent_iterations = 0;  ///< accepted iterations along −g (end of the fallback chain)
   PhaseTimes time;
   std::vector<IterationRecord> records;  ///< records[0] = start, records[k] = after iteration k
-  /// The options the solve ran with, as its solver's options struct writes them (`to_json()`
+  /// The options the solve ran with, as its solver's options struct records them (`record()`
   /// of LbfgsOptions, ProjectedNewtonOptions, GsddOptions, AqpOptions, ...: every field, named
   /// as in the struct; a callback as whether one is set). Filled by every solver entry point,
-  /// also when the options were refused (kInvalidOptions); null only for a hand-made summary.
-  nlohmann::json options;
+  /// also when the options were refused (kInvalidOptions); empty only for a hand-made summary.
+  OptionRecord options;
 
   bool converged() const {
     return termination == TerminationType::kConverged || termination == TerminationType::kUserSuccess;
@@ -120,7 +120,7 @@ struct SolverSummary {
                     regularized_iterations, gradient_descent_iterations);
       out += buf;
     }
-    if (!options.is_null()) out += "  options: " + options.dump() + "\n";
+    if (!options.empty()) out += "  options: " + options.to_string() + "\n";
     out += "  iter        energy      |g|         step   ls\n";
     for (const auto& r : records) {
       std::snprintf(buf, sizeof buf, "  %4d  %.10e  %.3e  %.3e  %3d%s", r.iteration, r.energy, r.gradient_norm,
@@ -134,46 +134,6 @@ struct SolverSummary {
       out += "\n";
     }
     return out;
-  }
-
-  nlohmann::json to_json(bool with_records = true) const {
-    auto times = [](const PhaseTimes& t) {
-      return nlohmann::json{{"gradient", t.gradient}, {"hessian", t.hessian},   {"factorization", t.factorization},
-                            {"direction", t.direction}, {"line_search", t.line_search}, {"total", t.total}};
-    };
-    nlohmann::json j{{"solver", solver},
-                     {"termination", to_string(termination)},
-                     {"converged", converged()},
-                     {"message", message},
-                     {"initial_energy", initial_energy},
-                     {"final_energy", final_energy},
-                     {"initial_gradient_norm", initial_gradient_norm},
-                     {"final_gradient_norm", final_gradient_norm},
-                     {"gradient_target", gradient_target},
-                     {"iterations", iterations},
-                     {"line_search_evaluations", line_search_evaluations},
-                     {"factorizations", factorizations},
-                     {"restarts", restarts},
-                     {"regularized_iterations", regularized_iterations},
-                     {"gradient_descent_iterations", gradient_descent_iterations},
-                     {"time_s", times(time)},
-                     {"options", options}};
-    if (with_records) {
-      auto& rec = j["records"] = nlohmann::json::array();
-      for (const auto& r : records)
-        rec.push_back({{"iteration", r.iteration},
-                       {"energy", r.energy},
-                       {"gradient_norm", r.gradient_norm},
-                       {"step", r.step},
-                       {"step_norm", r.step_norm},
-                       {"directional_derivative", r.directional_derivative},
-                       {"line_search_evaluations", r.line_search_evaluations},
-                       {"restarted", r.restarted},
-                       {"hessian_shift", r.hessian_shift},
-                       {"gradient_descent", r.gradient_descent},
-                       {"time_s", times(r.time)}});
-    }
-    return j;
   }
 };
 

@@ -3,6 +3,7 @@
 /// Stopping tests: DOT's characteristic-norm (CN) target, and the gradient, function-change,
 /// stall and iteration tests every solver applies.
 
+#include "dd_opt/core/option_record.hpp"
 #include "dd_opt/core/types.hpp"
 
 #include <cmath>
@@ -89,6 +90,18 @@ struct StoppingCriteria {
     if (min_iterations < 0 || min_iterations > max_iterations)
       return fail("min_iterations must be in [0, max_iterations]");
     return true;
+  }
+
+  /// Every field, named as here.
+  OptionRecord record() const {
+    OptionRecord r;
+    r.add("gradient_tolerance", gradient_tolerance);
+    r.add("relative_gradient_tolerance", relative_gradient_tolerance);
+    r.add("function_tolerance", function_tolerance);
+    r.add("max_stalled_iterations", max_stalled_iterations);
+    r.add("max_iterations", max_iterations);
+    r.add("min_iterations", min_iterations);
+    return r;
   }
 };
 

@@ -1,5 +1,6 @@
 #include "dd_opt/deform/deform.hpp"
 #include "dd_opt/mesh/geometry.hpp"
+#include "dd_opt/solvers/summary_json.hpp"
 
 
 #include <Eigen/LU>
@@ -123,7 +124,7 @@ DeformResult deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements
 nlohmann::json DeformResult::to_json() const {
   nlohmann::json inc = nlohmann::json::array();
   for (std::size_t k = 0; k < solves.size(); ++k) {
-    nlohmann::json j = solves[k].to_json(false);
+    nlohmann::json j = dd_opt::to_json(solves[k], false);
     j["fraction"] = fractions[k];
     inc.push_back(std::move(j));
   }

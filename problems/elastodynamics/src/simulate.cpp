@@ -4,6 +4,7 @@
 #include "dd_opt/mesh/mesh.hpp"
 #include "dd_opt/mesh/obj.hpp"
 #include "dd_opt/mesh/vtu.hpp"
+#include "dd_opt/solvers/summary_json.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -204,7 +205,7 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
                                sim->last_summary().message + "); the outputs in " + dir.string() +
                                " are those of frame " + std::to_string(rec.frame - 1));
     result.frames.push_back(rec);
-    if (!sim->last_summary().options.is_null()) solver_options = sim->last_summary().options;
+    if (!sim->last_summary().options.empty()) solver_options = dd_opt::to_json(sim->last_summary().options);
     std::ostringstream rows;
     rows.precision(17);
     for (const IterationRecord& it : sim->last_summary().records)

@@ -4,6 +4,9 @@
 #include <dd_opt/diff/auto_element_energy.hpp>
 #include <dd_opt/energy/nodal_quadratic.hpp>
 #include <dd_opt/solvers/projected_newton.hpp>
+#include <dd_opt/solvers/summary_json.hpp>
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -40,7 +43,11 @@ int main() {
   Vector y(6);
   y << 0, 0, 3, 0, 0, 1.5;  // both stretched: their projected Hessians are positive definite
   const dd_opt::SolverSummary summary = dd_opt::solve_projected_newton(springs, y);
-  const bool solved = summary.converged() && std::abs(y[2] - 1.0) < 1e-8 && std::abs(y[5] - 1.0) < 1e-8;
+  // The summary's JSON form (dd_opt::json), with the options the solve ran with.
+  const nlohmann::json report = dd_opt::to_json(summary);
+  const bool solved = summary.converged() && std::abs(y[2] - 1.0) < 1e-8 && std::abs(y[5] - 1.0) < 1e-8 &&
+                      report["termination"] == "converged" &&
+                      report["options"]["stopping"]["max_iterations"] == dd_opt::ProjectedNewtonOptions{}.stopping.max_iterations;
   std::printf("dd_opt consumer: automatic springs %s, node 1 at (%g, %g), node 2 at (%g, %g): %s\n",
               std::string(dd_opt::to_string(summary.termination)).c_str(), y[2], y[3], y[4], y[5],
               solved ? "ok" : "WRONG");
