@@ -173,6 +173,10 @@ TEST_CASE("ADMM-DD with several subdomains converges to PN's minimum") {
   // (at the start, the weights being new, and at the end).
   const int local = (s.iterations + 19) / 20 * 4;
   CHECK(s.factorizations == local + 2);
+  // The summary records the options the solve ran with.
+  CHECK(s.options == o.record());
+  CHECK(*s.options.get<long long>("stopping.max_iterations") == 1000);
+  CHECK(*s.options.get<std::string>("weight_refresh") == "end_of_solve");
 }
 
 TEST_CASE("ADMM-DD runs 2D grid scenes through the simulation to the CN target") {

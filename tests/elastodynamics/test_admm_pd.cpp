@@ -148,6 +148,10 @@ TEST_CASE("ADMM-PD approaches the PN solution of the same time step") {
       const FrameRecord r = sa->step();
       const SolverSummary& sum = sa->last_summary();
       INFO(sum.brief_report());
+      // The summary records the options the solve ran with: the scene's iteration cap among them.
+      REQUIRE(sum.options.get<long long>("stopping.max_iterations") != nullptr);
+      CHECK(*sum.options.get<long long>("stopping.max_iterations") == 1000);
+      CHECK(sum.options.get<double>("local_tolerance") != nullptr);
       const Eigen::MatrixXd xp = sp->positions(), xa = sa->positions();
       const double error = (xa - xp).cwiseAbs().maxCoeff();
       const double displacement = (xp - x0).cwiseAbs().maxCoeff();

@@ -1,6 +1,7 @@
 // Scene description, JSON form, and the importer of the original DOT scripts.
 #include "dd_opt/elastodynamics/dot_script.hpp"
 #include "dd_opt/elastodynamics/scene.hpp"
+#include "dd_opt/elastodynamics/time_step_objective.hpp"
 #include "scene_fixtures.hpp"
 
 #include "dd_opt/assembly/element_objective.hpp"
@@ -631,10 +632,9 @@ TEST_CASE("normalize_rest_positions: rotate, rescale to size, bbox min at the or
 
 namespace {
 
-/// The objective Simulation builds its registry for (simulation.cpp).
+/// The objective Simulation builds its registry for (its registries are compiled in the library).
 template <class Model, int d>
-using ElastodynamicsObjective =
-    dd_opt::ElementObjective<dd_opt::NodalQuadratic<d>, dd_opt::isotropic::SimplexEnergy<Model, d>>;
+using ElastodynamicsObjective = dd_opt::elastodynamics::TimeStepObjective<Model, d>;
 
 template <class Objective>
 std::set<std::string> generic_registry_names() {

@@ -381,6 +381,7 @@ template <class Model, int d>
 SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
   SolveBook book("admm-dd", options_.stopping, options_.callback, options_.keep_records);
   SolverSummary& summary = book.summary;
+  summary.options = options_.record();
   if (!validate_solve(options_, objective_, x, summary)) return summary;
   const int factorizations_before = factorizations_;
   auto finish = [&]() {
@@ -525,18 +526,7 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
       t.direction += sw.seconds();
     }
     double f_new = 0.0;
-    if (ok) {
-      Stopwatch sw;
-      f_new = objective_.value_gradient(x_new, g_new);
-      t.gradient += sw.seconds();
-      ok = std::isfinite(f_new) && g_new.allFinite() && x_new.allFinite();
-    }
-    if (!ok) {
-      book.fail(it, rec, iteration_time.seconds(), TerminationType::kNonFiniteValue,
-                "ADMM iteration " + std::to_string(it) +
-                    " produced a non-finite iterate; the last finite one is returned");
-      break;
-    }
+    if (!admm_evaluate_iterate(objective_, ok, x_new, f_new, g_new, it, rec, iteration_time, book)) break;
     double min_alpha = 1.0;
     for (const auto& part : parts_) {
       rec.line_search_evaluations += part->evaluations;
@@ -583,10 +573,7 @@ std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_dd_method(const T
                                                                          std::vector<Vector> local_masses,
                                                                          const SolverOptions& options,
                                                                          LinearSolverType linear_solver) {
-  AdmmDdOptions o;
-  o.stopping = options.stopping;
-  o.keep_records = options.keep_records;
-  o.callback = options.callback;
+  AdmmDdOptions o = admm_options_from<AdmmDdOptions>(options);
   o.linear_solver = linear_solver;
   return std::make_unique<SolverMethod<TimeStepObjective<Model, d>, AdmmDd<Model, d>>>(
       "admm-dd", AdmmDd<Model, d>(objective, std::move(decomposition), std::move(local_masses), std::move(o)));
@@ -598,10 +585,7 @@ std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_dd_method(const T
       const TimeStepObjective<MODEL, D>&, Decomposition, std::vector<Vector>, const SolverOptions&,           \
       LinearSolverType);
 
-DD_OPT_INSTANTIATE_ADMM_DD(isotropic::FixedCorotational, 2)
-DD_OPT_INSTANTIATE_ADMM_DD(isotropic::FixedCorotational, 3)
-DD_OPT_INSTANTIATE_ADMM_DD(isotropic::StableNeoHookean, 2)
-DD_OPT_INSTANTIATE_ADMM_DD(isotropic::StableNeoHookean, 3)
+DD_OPT_ELASTODYNAMICS_MODELS(DD_OPT_INSTANTIATE_ADMM_DD)
 
 #undef DD_OPT_INSTANTIATE_ADMM_DD
 

@@ -122,6 +122,7 @@ template <class Model, int d>
 SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
   SolveBook book("admm-pd", options_.stopping, options_.callback, options_.keep_records);
   SolverSummary& summary = book.summary;
+  summary.options = options_.record();
   if (!validate_solve(options_, objective_, x, summary)) return summary;
   auto finish = [&]() {
     return book.finish();
@@ -164,18 +165,7 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
       t.direction += sw.seconds();
     }
     double f_new = 0.0;
-    if (ok) {
-      Stopwatch sw;
-      f_new = objective_.value_gradient(x_new, g_new);
-      t.gradient += sw.seconds();
-      ok = std::isfinite(f_new) && g_new.allFinite();
-    }
-    if (!ok) {
-      book.fail(it, rec, iteration_time.seconds(), TerminationType::kNonFiniteValue,
-                "ADMM iteration " + std::to_string(it) +
-                    " produced a non-finite iterate; the last finite one is returned");
-      break;
-    }
+    if (!admm_evaluate_iterate(objective_, ok, x_new, f_new, g_new, it, rec, iteration_time, book)) break;
     rec.step = 1.0;
     rec.step_norm = (x_new - x).norm();
     rec.directional_derivative = g.dot(x_new - x);
@@ -193,10 +183,7 @@ std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_pd_method(const T
                                                                          SparseMatrix matrix, double stiffness,
                                                                          const SolverOptions& options,
                                                                          LinearSolverType linear_solver) {
-  AdmmPdOptions o;
-  o.stopping = options.stopping;
-  o.keep_records = options.keep_records;
-  o.callback = options.callback;
+  AdmmPdOptions o = admm_options_from<AdmmPdOptions>(options);
   return std::make_unique<SolverMethod<TimeStepObjective<Model, d>, AdmmPd<Model, d>>>(
       "admm-pd", AdmmPd<Model, d>(objective, std::move(matrix), stiffness, std::move(o), linear_solver));
 }
@@ -206,10 +193,7 @@ std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_pd_method(const T
   template std::unique_ptr<Method<TimeStepObjective<MODEL, D>>> make_admm_pd_method<MODEL, D>(                \
       const TimeStepObjective<MODEL, D>&, SparseMatrix, double, const SolverOptions&, LinearSolverType);
 
-DD_OPT_INSTANTIATE_ADMM_PD(isotropic::FixedCorotational, 2)
-DD_OPT_INSTANTIATE_ADMM_PD(isotropic::FixedCorotational, 3)
-DD_OPT_INSTANTIATE_ADMM_PD(isotropic::StableNeoHookean, 2)
-DD_OPT_INSTANTIATE_ADMM_PD(isotropic::StableNeoHookean, 3)
+DD_OPT_ELASTODYNAMICS_MODELS(DD_OPT_INSTANTIATE_ADMM_PD)
 
 #undef DD_OPT_INSTANTIATE_ADMM_PD
 

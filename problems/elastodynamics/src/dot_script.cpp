@@ -92,11 +92,20 @@ class Importer {
   Scene run(std::string_view text);
 
  private:
-  [[noreturn]] void fail(int line, const std::string& message) const {
-    throw SceneError(source_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message);
+  /// "source:line: message" (no line part for line 0).
+  std::string located(int line, const std::string& message) const {
+    std::string out = source_;
+    if (line > 0) {
+      out += ':';
+      out += std::to_string(line);
+    }
+    out += ": ";
+    out += message;
+    return out;
   }
+  [[noreturn]] void fail(int line, const std::string& message) const { throw SceneError(located(line, message)); }
   void warn(int line, const std::string& message) const {
-    if (warnings_) warnings_->push_back(source_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message);
+    if (warnings_) warnings_->push_back(located(line, message));
   }
   void arity(const Line& l, std::size_t min_values, std::size_t max_values) const {
     const std::size_t k = l.tokens.size() - 1;

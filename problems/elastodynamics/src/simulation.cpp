@@ -316,11 +316,21 @@ class SimulationImpl final : public Simulation {
       context.constant_matrix = pd_matrix(2.0 * lame.mu + lame.lambda);
       context.constant_matrix_components = d;
     }
+    // ADMM takes the stopping test, records, callback and linear solver of the context
+    // (admm_options_from); every other choice is refused by name when set.
+    const std::vector<std::string> not_admm = {
+        "options.line_search",         "options.history",       "options.initial_step",
+        "options.model_step_min",      "options.model_step_max", "options.in_solve_refresh",
+        "options.curvature_threshold", "fallback",              "refresh",
+        "coarse_basis",                "condition_estimate"};
+    std::vector<std::string> not_admm_pd = not_admm;
+    not_admm_pd.push_back("overlap_layers");  // admm-dd refuses overlap layers with its own message
     registry.add("admm-pd", "ADMM-PD (Overby et al. 2017): local SVD-space z-updates, prefactorized global x-update",
                  [this, lame](const MethodContext<Objective>& c) {
                    const double K = admm_pd_stiffness(lame);
                    return make_admm_pd_method<Model, d>(*c.objective, pd_matrix(K), K, c.options, c.linear_solver);
-                 });
+                 },
+                 {}, not_admm_pd);
     registry.add("admm-dd",
                  "ADMM-DD (the DOT authors' initial trial): consensus ADMM on DOT's decomposition, one local "
                  "projected-Newton step per subdomain and iteration",
@@ -334,7 +344,8 @@ class SimulationImpl final : public Simulation {
                    std::vector<Eigen::VectorXd> local_masses = partial_masses(dec);
                    return make_admm_dd_method<Model, d>(*c.objective, std::move(dec), std::move(local_masses), c.options,
                                                         c.linear_solver);
-                 });
+                 },
+                 {}, not_admm);
     registry.require(scene_.solver.method);  // the scene's validation already names the known ones
     // The method's own defaults (dot_default_options() for dot), then the scene's choices;
     // the scene's L-BFGS history only for a method that uses one.

@@ -91,6 +91,65 @@ class MshReader {
     if (n > 0) other_types_[type] += n;
   }
 
+  // ---- MSH 4: what the text and binary forms of $Nodes and $Elements share ----
+  // `item` is "node" or "element", `section` "$Nodes" or "$Elements".
+  struct V4SectionHead {
+    std::uint64_t blocks;
+    std::uint64_t items;
+  };
+  /// The section's head: the block count and the item count (4.1 adds the tag range, read and
+  /// unused); a text head ends its line.
+  V4SectionHead v4_section_head(const std::string& item, const char* section) {
+    const std::string head = std::string("the ") + section + " header";
+    auto size = [&](const std::string& what) {
+      return binary_ ? bin_size(head.c_str()) : c_.read_int<std::uint64_t>(what.c_str());
+    };
+    V4SectionHead h;
+    h.blocks = size("the number of " + item + " blocks");
+    h.items = size("the number of " + item + "s");
+    if (version_ == Version::v41) {
+      (void)size("the minimum " + item + " tag");
+      (void)size("the maximum " + item + " tag");
+    }
+    if (!binary_) c_.expect_eol(head.c_str());
+    return h;
+  }
+  /// A block head's entity dimension (checked) and entity tag, in the version's order (4.1:
+  /// dimension first). `binary_what` names the block head in binary errors.
+  int v4_block_entity_dim(const char* binary_what) {
+    auto read = [&](const char* what) { return binary_ ? bin_int(binary_what) : c_.read_int<int>(what); };
+    int edim;
+    if (version_ == Version::v41) {
+      edim = read("the entity dimension");
+      check_entity_dim(edim);
+      (void)read("the entity tag");
+    } else {
+      (void)read("the entity tag");
+      edim = read("the entity dimension");
+      check_entity_dim(edim);
+    }
+    return edim;
+  }
+  /// A block of `count` items (its head at `header`) must fit in the `n` announced, `total`
+  /// read before it.
+  void check_v4_block(std::uint64_t header, std::uint64_t count, std::uint64_t n, std::uint64_t total,
+                      const std::string& item, const char* section) {
+    if (count > n - total)
+      throw c_.error_at(header,
+                        item + " block of " + std::to_string(count) + " " + item + "s exceeds the " + std::to_string(n) +
+                            " " + item + "s announced in the " + section + " header",
+                        "blocks adding up to the " + item + " count");
+  }
+  /// After the last block: the blocks hold the `n` items announced, and `end_marker` follows.
+  void end_v4_section(std::uint64_t total, std::uint64_t n, const std::string& item, const char* section,
+                      const char* end_marker) {
+    if (total != n)
+      c_.fail("the " + item + " blocks hold " + std::to_string(total) + " " + item + "s, the " + section +
+                  " header announces " + std::to_string(n),
+              "blocks adding up to the " + item + " count");
+    end_section(end_marker, ("after the last " + item + " block announced").c_str());
+  }
+
   // ---- text element line: nodes after the tag (and, for 2.2, the type and tags) ----
   void read_element_nodes_text(int type, std::uint64_t pos);
 
@@ -359,35 +418,18 @@ void MshReader::entities_v4() {
 
 void MshReader::nodes_v4_text() {
   const bool v41 = version_ == Version::v41;
-  const auto nblocks = c_.read_int<std::uint64_t>("the number of node blocks");
-  const auto n = c_.read_int<std::uint64_t>("the number of nodes");
-  if (v41) {
-    (void)c_.read_int<std::uint64_t>("the minimum node tag");
-    (void)c_.read_int<std::uint64_t>("the maximum node tag");
-  }
-  c_.expect_eol("the $Nodes header");
+  const auto [nblocks, n] = v4_section_head("node", "$Nodes");
   reserve_nodes(n);
   std::uint64_t total = 0;
   for (std::uint64_t b = 0; b < nblocks; ++b) {
     before_record(b, nblocks, "node blocks");
     const std::uint64_t header = c_.position();
-    int edim;
-    if (v41) {
-      edim = c_.read_int<int>("the entity dimension");
-      (void)c_.read_int<int>("the entity tag");
-    } else {
-      (void)c_.read_int<int>("the entity tag");
-      edim = c_.read_int<int>("the entity dimension");
-    }
-    check_entity_dim(edim);
+    const int edim = v4_block_entity_dim(nullptr);
     const int parametric = c_.read_int<int>("the parametric flag");
     check_parametric(parametric);
     const auto count = c_.read_int<std::uint64_t>("the number of nodes in the block");
     c_.expect_eol("the node block header");
-    if (count > n - total)
-      throw c_.error_at(header, "node block of " + std::to_string(count) + " nodes exceeds the " + std::to_string(n) +
-                                    " nodes announced in the $Nodes header",
-                        "blocks adding up to the node count");
+    check_v4_block(header, count, n, total, "node", "$Nodes");
     const int npar = parametric ? edim : 0;
     if (v41) {
       const std::size_t first = node_tags_.size();
@@ -424,40 +466,21 @@ void MshReader::nodes_v4_text() {
     }
     total += count;
   }
-  if (total != n)
-    c_.fail("the node blocks hold " + std::to_string(total) + " nodes, the $Nodes header announces " + std::to_string(n),
-            "blocks adding up to the node count");
-  end_section("$EndNodes", "after the last node block announced");
+  end_v4_section(total, n, "node", "$Nodes", "$EndNodes");
 }
 
 void MshReader::nodes_v4_binary() {
   const bool v41 = version_ == Version::v41;
-  const std::uint64_t nblocks = bin_size("the $Nodes header");
-  const std::uint64_t n = bin_size("the $Nodes header");
-  if (v41) {
-    (void)bin_size("the $Nodes header");
-    (void)bin_size("the $Nodes header");
-  }
+  const auto [nblocks, n] = v4_section_head("node", "$Nodes");
   reserve_nodes(n);
   std::uint64_t total = 0;
   for (std::uint64_t b = 0; b < nblocks; ++b) {
     const std::uint64_t header = c_.position();
-    int edim;
-    if (v41) {
-      edim = bin_int("a node block header");
-      (void)bin_int("a node block header");
-    } else {
-      (void)bin_int("a node block header");
-      edim = bin_int("a node block header");
-    }
-    check_entity_dim(edim);
+    const int edim = v4_block_entity_dim("a node block header");
     const int parametric = bin_int("a node block header");
     check_parametric(parametric);
     const std::uint64_t count = bin_size("a node block header");
-    if (count > n - total)
-      throw c_.error_at(header, "node block of " + std::to_string(count) + " nodes exceeds the " + std::to_string(n) +
-                                    " nodes announced in the $Nodes header",
-                        "blocks adding up to the node count");
+    check_v4_block(header, count, n, total, "node", "$Nodes");
     const int npar = parametric ? edim : 0;
     if (v41) {
       require_records(count, static_cast<std::uint64_t>(size_bytes_) + 8ull * (3 + npar), "a node block");
@@ -493,39 +516,20 @@ void MshReader::nodes_v4_binary() {
     }
     total += count;
   }
-  if (total != n)
-    c_.fail("the node blocks hold " + std::to_string(total) + " nodes, the $Nodes header announces " + std::to_string(n),
-            "blocks adding up to the node count");
-  end_section("$EndNodes", "after the last node block announced");
+  end_v4_section(total, n, "node", "$Nodes", "$EndNodes");
 }
 
 void MshReader::elements_v4_text() {
-  const bool v41 = version_ == Version::v41;
-  const auto nblocks = c_.read_int<std::uint64_t>("the number of element blocks");
-  const auto n = c_.read_int<std::uint64_t>("the number of elements");
-  if (v41) {
-    (void)c_.read_int<std::uint64_t>("the minimum element tag");
-    (void)c_.read_int<std::uint64_t>("the maximum element tag");
-  }
-  c_.expect_eol("the $Elements header");
+  const auto [nblocks, n] = v4_section_head("element", "$Elements");
   std::uint64_t total = 0;
   for (std::uint64_t b = 0; b < nblocks; ++b) {
     before_record(b, nblocks, "element blocks");
     const std::uint64_t header = c_.position();
-    if (v41) {
-      check_entity_dim(c_.read_int<int>("the entity dimension"));
-      (void)c_.read_int<int>("the entity tag");
-    } else {
-      (void)c_.read_int<int>("the entity tag");
-      check_entity_dim(c_.read_int<int>("the entity dimension"));
-    }
+    (void)v4_block_entity_dim(nullptr);
     const int type = c_.read_int<int>("the element type");
     const auto count = c_.read_int<std::uint64_t>("the number of elements in the block");
     c_.expect_eol("the element block header");
-    if (count > n - total)
-      throw c_.error_at(header, "element block of " + std::to_string(count) + " elements exceeds the " +
-                                    std::to_string(n) + " elements announced in the $Elements header",
-                        "blocks adding up to the element count");
+    check_v4_block(header, count, n, total, "element", "$Elements");
     if (type == want_type_) {
       elem_tags_.reserve(elem_tags_.size() + want_nodes_ * std::min<std::uint64_t>(count, c_.remaining() / 8 + 1));
       elem_pos_.reserve(elem_pos_.size() + std::min<std::uint64_t>(count, c_.remaining() / 8 + 1));
@@ -538,39 +542,21 @@ void MshReader::elements_v4_text() {
     }
     total += count;
   }
-  if (total != n)
-    c_.fail("the element blocks hold " + std::to_string(total) + " elements, the $Elements header announces " +
-                std::to_string(n),
-            "blocks adding up to the element count");
-  end_section("$EndElements", "after the last element block announced");
+  end_v4_section(total, n, "element", "$Elements", "$EndElements");
 }
 
 void MshReader::elements_v4_binary() {
   const bool v41 = version_ == Version::v41;
-  const std::uint64_t nblocks = bin_size("the $Elements header");
-  const std::uint64_t n = bin_size("the $Elements header");
-  if (v41) {
-    (void)bin_size("the $Elements header");
-    (void)bin_size("the $Elements header");
-  }
+  const auto [nblocks, n] = v4_section_head("element", "$Elements");
   const std::uint64_t isize = v41 ? static_cast<std::uint64_t>(size_bytes_) : 4;
   std::uint64_t total = 0;
   for (std::uint64_t b = 0; b < nblocks; ++b) {
     const std::uint64_t header = c_.position();
-    if (v41) {
-      check_entity_dim(bin_int("an element block header"));
-      (void)bin_int("an element block header");
-    } else {
-      (void)bin_int("an element block header");
-      check_entity_dim(bin_int("an element block header"));
-    }
+    (void)v4_block_entity_dim("an element block header");
     const int type = bin_int("an element block header");
     const std::uint64_t count = bin_size("an element block header");
     const int k = known_type_nodes(type);
-    if (count > n - total)
-      throw c_.error_at(header, "element block of " + std::to_string(count) + " elements exceeds the " +
-                                    std::to_string(n) + " elements announced in the $Elements header",
-                        "blocks adding up to the element count");
+    check_v4_block(header, count, n, total, "element", "$Elements");
     const std::uint64_t rec = isize * (1ull + static_cast<std::uint64_t>(k));
     require_records(count, rec, "an element block");
     if (type == want_type_) {
@@ -590,11 +576,7 @@ void MshReader::elements_v4_binary() {
     }
     total += count;
   }
-  if (total != n)
-    c_.fail("the element blocks hold " + std::to_string(total) + " elements, the $Elements header announces " +
-                std::to_string(n),
-            "blocks adding up to the element count");
-  end_section("$EndElements", "after the last element block announced");
+  end_v4_section(total, n, "element", "$Elements", "$EndElements");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -100,6 +100,21 @@ struct AdmmDdOptions {
     if (max_local_halvings < 1) return fail("max_local_halvings must be >= 1");
     return true;
   }
+
+  /// Every field, named as here (the callback as whether one is set): what a solve records in
+  /// `SolverSummary::options`.
+  OptionRecord record() const {
+    OptionRecord r;
+    r.add_group("stopping", stopping.record());
+    r.add("relaxation", relaxation);
+    r.add("local_refactor_interval", local_refactor_interval);
+    r.add("max_local_halvings", max_local_halvings);
+    r.add("weight_refresh", weight_refresh == AdmmDdWeightRefresh::kEndOfSolve ? "end_of_solve" : "start_of_solve");
+    r.add("linear_solver", dd_opt::to_string(linear_solver));
+    r.add("keep_records", keep_records);
+    r.add("callback", static_cast<bool>(callback));
+    return r;
+  }
 };
 
 /// ADMM-DD for one objective and one decomposition of its elastic term. Keeps its symbolic
@@ -172,9 +187,8 @@ std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_dd_method(const T
                                                                          const SolverOptions& options,
                                                                          LinearSolverType linear_solver);
 
-extern template class AdmmDd<isotropic::FixedCorotational, 2>;
-extern template class AdmmDd<isotropic::FixedCorotational, 3>;
-extern template class AdmmDd<isotropic::StableNeoHookean, 2>;
-extern template class AdmmDd<isotropic::StableNeoHookean, 3>;
+#define DD_OPT_EXTERN_ADMM_DD(MODEL, D) extern template class AdmmDd<MODEL, D>;
+DD_OPT_ELASTODYNAMICS_MODELS(DD_OPT_EXTERN_ADMM_DD)
+#undef DD_OPT_EXTERN_ADMM_DD
 
 }  // namespace dd_opt::elastodynamics

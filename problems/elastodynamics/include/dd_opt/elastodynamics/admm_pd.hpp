@@ -38,6 +38,7 @@
 #include "dd_opt/isotropic/elasticity_models.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
+#include "dd_opt/elastodynamics/time_step_objective.hpp"
 #include "dd_opt/solvers/registry.hpp"
 
 #include <Eigen/Cholesky>
@@ -47,11 +48,6 @@
 #include <vector>
 
 namespace dd_opt::elastodynamics {
-
-/// The objective of a time step: inertia (term 0, weights = lumped masses, targets = x̃) plus the
-/// elastic energy (term 1, weighted h²).
-template <class Model, int d>
-using TimeStepObjective = ElementObjective<NodalQuadratic<d>, isotropic::SimplexEnergy<Model, d>>;
 
 /// ADMM-PD's penalty stiffness K = λ + 2μ/3.
 inline double admm_pd_stiffness(const isotropic::LameParameters& lame) { return lame.lambda + 2.0 * lame.mu / 3.0; }
@@ -71,6 +67,19 @@ struct AdmmPdOptions {
     if (!(local_tolerance > 0.0)) return fail("local_tolerance must be > 0");
     if (max_local_halvings < 1) return fail("max_local_halvings must be >= 1");
     return true;
+  }
+
+  /// Every field, named as here (the callback as whether one is set): what a solve records in
+  /// `SolverSummary::options`.
+  OptionRecord record() const {
+    OptionRecord r;
+    r.add_group("stopping", stopping.record());
+    r.add("max_local_iterations", max_local_iterations);
+    r.add("local_tolerance", local_tolerance);
+    r.add("max_local_halvings", max_local_halvings);
+    r.add("keep_records", keep_records);
+    r.add("callback", static_cast<bool>(callback));
+    return r;
   }
 };
 
@@ -157,6 +166,38 @@ class AdmmPd {
   Vector rhs_, rhs_c_, sol_c_;
 };
 
+/// The end of an ADMM iteration of ADMM-PD and ADMM-DD: the energy `f_new` and gradient `g_new`
+/// at the new iterate `x_new` (timed into the record's gradient phase) if the iteration's steps
+/// succeeded (`ok`). Returns false, having ended the solve with `kNonFiniteValue` naming the
+/// iteration, when they did not or the iterate, energy or gradient is not finite: ADMM has no
+/// line search to fall back on, and the last finite iterate is the one returned.
+template <class Objective>
+bool admm_evaluate_iterate(const Objective& objective, bool ok, const Vector& x_new, double& f_new, Vector& g_new,
+                           int iteration, IterationRecord& rec, const Stopwatch& iteration_time, SolveBook& book) {
+  if (ok) {
+    Stopwatch sw;
+    f_new = objective.value_gradient(x_new, g_new);
+    rec.time.gradient += sw.seconds();
+    ok = std::isfinite(f_new) && g_new.allFinite() && x_new.allFinite();
+  }
+  if (!ok)
+    book.fail(iteration, rec, iteration_time.seconds(), TerminationType::kNonFiniteValue,
+              "ADMM iteration " + std::to_string(iteration) +
+                  " produced a non-finite iterate; the last finite one is returned");
+  return ok;
+}
+
+/// What an ADMM solver's options (AdmmPdOptions, AdmmDdOptions) take of a registry context's:
+/// the stopping test, the records and the callback; the rest stays at its default.
+template <class AdmmOptions>
+AdmmOptions admm_options_from(const SolverOptions& options) {
+  AdmmOptions o;
+  o.stopping = options.stopping;
+  o.keep_records = options.keep_records;
+  o.callback = options.callback;
+  return o;
+}
+
 /// The registry method "admm-pd" around `AdmmPd` (options: the context's stopping test,
 /// records and callback; `linear_solver` for the x-update).
 template <class Model, int d>
@@ -165,9 +206,8 @@ std::unique_ptr<Method<TimeStepObjective<Model, d>>> make_admm_pd_method(const T
                                                                          const SolverOptions& options,
                                                                          LinearSolverType linear_solver);
 
-extern template class AdmmPd<isotropic::FixedCorotational, 2>;
-extern template class AdmmPd<isotropic::FixedCorotational, 3>;
-extern template class AdmmPd<isotropic::StableNeoHookean, 2>;
-extern template class AdmmPd<isotropic::StableNeoHookean, 3>;
+#define DD_OPT_EXTERN_ADMM_PD(MODEL, D) extern template class AdmmPd<MODEL, D>;
+DD_OPT_ELASTODYNAMICS_MODELS(DD_OPT_EXTERN_ADMM_PD)
+#undef DD_OPT_EXTERN_ADMM_PD
 
 }  // namespace dd_opt::elastodynamics

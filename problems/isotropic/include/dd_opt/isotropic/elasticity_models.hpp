@@ -35,6 +35,31 @@ inline LameParameters lame_from_young_poisson(double youngs_modulus, double pois
   return {E / (2.0 * (1.0 + nu)), E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))};
 }
 
+namespace detail {
+/// The volumetric term (λ/2)(J − α)² of FCR (α = 1) and SNH in σ-space. Its gradient:
+/// λ(J − α) Π_{k≠i} σ_k.
+template <int d>
+Vec<d> volumetric_dpsi(const Vec<d>& s, double lambda, double alpha) {
+  const double J = s.prod();
+  Vec<d> g;
+  for (int i = 0; i < d; ++i) g[i] = lambda * (J - alpha) * product_except<d>(s, i);
+  return g;
+}
+/// Its Hessian, λ (Π_{k≠i} σ_k)² on the diagonal and λ σ_k (2J − α) off it, with `diagonal`
+/// (the other term's, diagonal in σ for both models) added to the diagonal first.
+template <int d>
+Mat<d> volumetric_d2psi_plus(const Vec<d>& s, double lambda, double alpha, double diagonal) {
+  const double J = s.prod();
+  Mat<d> H;
+  for (int i = 0; i < d; ++i) {
+    const double pi = product_except<d>(s, i);
+    H(i, i) = diagonal + lambda * pi * pi;
+  }
+  for (const auto& [i, j] : kPairs<d>) H(i, j) = H(j, i) = lambda * remaining<d>(s, i, j) * (2.0 * J - alpha);
+  return H;
+}
+}  // namespace detail
+
 /// Fixed Corotational (Stomakhin et al. 2012), as in the original DOT code:
 ///
 ///     Ψ = μ Σ (σ_i − 1)² + (λ/2)(J − 1)²,    P = 2μ(F − R) + λ(J − 1) cof F.
@@ -52,21 +77,13 @@ struct FixedCorotational {
   }
   template <int d>
   Vec<d> dpsi(const Vec<d>& s) const {
-    const double J = s.prod();
-    Vec<d> g;
-    for (int i = 0; i < d; ++i) g[i] = 2.0 * mu * (s[i] - 1.0) + lambda * (J - 1.0) * detail::product_except<d>(s, i);
+    Vec<d> g = detail::volumetric_dpsi<d>(s, lambda, 1.0);
+    for (int i = 0; i < d; ++i) g[i] = 2.0 * mu * (s[i] - 1.0) + g[i];
     return g;
   }
   template <int d>
   Mat<d> d2psi(const Vec<d>& s) const {
-    const double J = s.prod();
-    Mat<d> H;
-    for (int i = 0; i < d; ++i) {
-      const double pi = detail::product_except<d>(s, i);
-      H(i, i) = 2.0 * mu + lambda * pi * pi;
-    }
-    for (const auto& [i, j] : kPairs<d>) H(i, j) = H(j, i) = lambda * detail::remaining<d>(s, i, j) * (2.0 * J - 1.0);
-    return H;
+    return detail::volumetric_d2psi_plus<d>(s, lambda, 1.0, 2.0 * mu);
   }
   /// 2μ − λ(J − 1)σ_k.
   template <int d>
@@ -126,22 +143,13 @@ struct StableNeoHookean {
   }
   template <int d>
   Vec<d> dpsi(const Vec<d>& s) const {
-    const double J = s.prod();
-    Vec<d> g;
-    for (int i = 0; i < d; ++i) g[i] = mu * s[i] + lambda * (J - alpha) * detail::product_except<d>(s, i);
+    Vec<d> g = detail::volumetric_dpsi<d>(s, lambda, alpha);
+    for (int i = 0; i < d; ++i) g[i] = mu * s[i] + g[i];
     return g;
   }
   template <int d>
   Mat<d> d2psi(const Vec<d>& s) const {
-    const double J = s.prod();
-    Mat<d> H;
-    for (int i = 0; i < d; ++i) {
-      const double pi = detail::product_except<d>(s, i);
-      H(i, i) = mu + lambda * pi * pi;
-    }
-    for (const auto& [i, j] : kPairs<d>)
-      H(i, j) = H(j, i) = lambda * detail::remaining<d>(s, i, j) * (2.0 * J - alpha);
-    return H;
+    return detail::volumetric_d2psi_plus<d>(s, lambda, alpha, mu);
   }
   /// μ − λ(J − α)σ_k.
   template <int d>
