@@ -175,7 +175,9 @@ TEST_CASE("ADMM-DD with several subdomains converges to PN's minimum") {
   CHECK(s.factorizations == local + 2);
   // The summary records the options the solve ran with.
   CHECK(s.options == o.record());
+  REQUIRE(s.options.get<long long>("stopping.max_iterations") != nullptr);
   CHECK(*s.options.get<long long>("stopping.max_iterations") == 1000);
+  REQUIRE(s.options.get<std::string>("weight_refresh") != nullptr);
   CHECK(*s.options.get<std::string>("weight_refresh") == "end_of_solve");
 }
 
