@@ -27,6 +27,10 @@ function(dd_opt_add_test name)
   endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE dd_opt_test_main ${T_LIBS})
+  # One translation unit per test executable: its sources check the same solvers, energies and
+  # readers, and compiled together they instantiate each template (and parse each header) once,
+  # not once per source (test_core: 106 s against 217 s for its five sources apart).
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 0)
   set(properties TIMEOUT 900)
   if(T_NO_ASAN)
     list(APPEND properties LABELS no-asan)

@@ -49,12 +49,6 @@ struct DeformArgs {
   bool no_picture = false;
 };
 
-std::string join(const auto& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + std::string(n);
-  return out;
-}
-
 /// `box:NX,NY,NZ`: a generated tet bar of NX × NY × NZ cubes of side 1/NY (y extent 1).
 bool generated_box(const std::string& spec, mesh::SimplexMesh& m) {
   static const std::regex re(R"(box:(\d+),(\d+),(\d+))");
@@ -115,7 +109,7 @@ int run_deform(const DeformArgs& a) {
   if (!a.handles.empty() && sources > 1) throw DeformError("--handles cannot be combined with --script or --rule");
   DeformOptions options;
   const auto energy = parse_energy(a.energy);
-  if (!energy) throw DeformError("unknown energy \"" + a.energy + "\" (known: " + join(energy_names()) + ")");
+  if (!energy) throw DeformError("unknown energy \"" + a.energy + "\" (known: " + join_names(energy_names()) + ")");
   options.energy = *energy;
   options.method = a.method;
   options.tolerance = a.tolerance;
@@ -127,7 +121,7 @@ int run_deform(const DeformArgs& a) {
   {
     const auto names = method_names();
     if (std::find(names.begin(), names.end(), a.method) == names.end())
-      throw DeformError("unknown method \"" + a.method + "\" (known: " + join(names) + ")");
+      throw DeformError("unknown method \"" + a.method + "\" (known: " + join_names(names) + ")");
   }
   std::string error;
   if (!options.validate(&error)) throw DeformError(error);

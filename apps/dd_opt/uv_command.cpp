@@ -46,12 +46,6 @@ struct UvArgs {
   bool no_records = false;
 };
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
-
 int run_uv(const UvArgs& a) {
   std::unique_ptr<tbb::global_control> threads;
   if (a.threads > 0)
@@ -78,7 +72,7 @@ int run_uv(const UvArgs& a) {
     throw std::invalid_argument("--init must be cotan or uniform, got \"" + a.init + "\"");
   const auto methods = uv::method_names();
   if (std::find(methods.begin(), methods.end(), a.method) == methods.end())
-    throw std::invalid_argument("unknown method \"" + a.method + "\" (known: " + join(methods) + ")");
+    throw std::invalid_argument("unknown method \"" + a.method + "\" (known: " + join_names(methods) + ")");
 
   const fs::path out = a.out;
   if (out.extension() != ".obj") throw std::invalid_argument("-o/--out must name an .obj file, got \"" + a.out + "\"");
@@ -177,7 +171,7 @@ int run_uv(const UvArgs& a) {
               r.energy_normalized, r.initial_energy_normalized, r.sigma_min, r.sigma_max, (long long)r.flipped,
               (long long)r.max_flipped_iterate, s.final_gradient_norm, r.gradient_target);
   std::printf("wrote %s, %s%s\n", out.string().c_str(), summary_path.string().c_str(),
-              pictures.empty() ? "" : (", " + join(pictures)).c_str());
+              pictures.empty() ? "" : (", " + join_names(pictures)).c_str());
   return s.converged() && r.flipped == 0 ? 0 : 2;
 }
 

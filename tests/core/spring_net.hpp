@@ -89,4 +89,12 @@ struct SpringNet {
     return mask;
   }
 };
+
+/// The core tests' problem: `net` hanging from its fixed top row, every node pulled (weight 0.05)
+/// towards its rest position moved by (0.3, -2).
+inline auto make_problem(const SpringNet& net) {
+  dd_opt::ElementObjective obj(net.num_nodes(), net.pull(0.05, 0.3, -2.0), net.springs);
+  obj.set_fixed_dofs(net.top_row_fixed());
+  return obj;
+}
 }  // namespace test_support

@@ -167,9 +167,12 @@ TEST_CASE("project_psd clamps negative eigenvalues to the floor and keeps the ei
   REQUIRE(eig.eigenvalues().minCoeff() < 0.0);
   REQUIRE(eig.eigenvalues().maxCoeff() > 0.0);
 
-  for (const auto& [rule, floor] : {std::pair{dd_opt::EigenvalueRule::kClamp, 0.0},
-                                    std::pair{dd_opt::EigenvalueRule::kClamp, 1e-3},
-                                    std::pair{dd_opt::EigenvalueRule::kAbsolute, 0.0}}) {
+  for (const std::pair<dd_opt::EigenvalueRule, double>& c : {std::pair{dd_opt::EigenvalueRule::kClamp, 0.0},
+                                                            std::pair{dd_opt::EigenvalueRule::kClamp, 1e-3},
+                                                            std::pair{dd_opt::EigenvalueRule::kAbsolute, 0.0}}) {
+    // Named variables, not structured bindings: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const dd_opt::EigenvalueRule rule = c.first;
+    const double floor = c.second;
     CAPTURE(static_cast<int>(rule));
     CAPTURE(floor);
     Eigen::Matrix<double, 6, 6> P = H;

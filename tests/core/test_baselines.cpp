@@ -19,6 +19,7 @@
 #include <string_view>
 
 using namespace dd_opt;
+using test_support::make_problem;
 using test_support::SpringNet;
 
 namespace {
@@ -29,11 +30,6 @@ std::optional<T> option(const SolverSummary& s, std::string_view name) {
   return v ? std::optional<T>(*v) : std::nullopt;
 }
 
-auto make_problem(const SpringNet& net) {
-  ElementObjective obj(net.num_nodes(), net.pull(0.05, 0.3, -2.0), net.springs);
-  obj.set_fixed_dofs(net.top_row_fixed());
-  return obj;
-}
 
 template <class P>
 Vector pn_minimum(const P& obj, const Vector& x0) {
@@ -71,7 +67,9 @@ struct BlockedObjective {
 TEST_CASE("L-BFGS-HI converges to the PN minimum with one incomplete factorization per solve") {
   // 10 x 8 is the net on which Eigen's IncompleteCholesky, given the assembled pattern with its
   // explicit zero couplings to fixed DOFs, coupled a fixed DOF (incomplete_cholesky_inverse.hpp).
-  for (const auto& [nx, ny] : {std::pair{10, 8}, std::pair{14, 10}}) {
+  for (const std::pair<int, int>& size : {std::pair{10, 8}, std::pair{14, 10}}) {
+    // Named copies, not a structured binding: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const int nx = size.first, ny = size.second;
     CAPTURE(nx);
     SpringNet net(nx, ny);
     auto obj = make_problem(net);

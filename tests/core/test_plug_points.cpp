@@ -18,6 +18,7 @@
 #include "spring_net.hpp"
 
 using namespace dd_opt;
+using test_support::make_problem;
 using test_support::SpringNet;
 
 namespace {
@@ -67,11 +68,6 @@ class CountingBackend {
 static_assert(SubdomainBackend<CountingBackend>);
 static_assert(!SubdomainBackend<int>);
 
-auto make_problem(const SpringNet& net) {
-  ElementObjective obj(net.num_nodes(), net.pull(0.05, 0.3, -2.0), net.springs);
-  obj.set_fixed_dofs(net.top_row_fixed());
-  return obj;
-}
 
 /// A DOT operator with 4 subdomains on `backend`, decomposed on it too.
 template <class P, class Backend>

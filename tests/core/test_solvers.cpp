@@ -8,14 +8,10 @@
 #include <nlohmann/json.hpp>
 
 using namespace dd_opt;
+using test_support::make_problem;
 using test_support::SpringNet;
 
 namespace {
-auto make_problem(const SpringNet& net) {
-  ElementObjective obj(net.num_nodes(), net.pull(0.05, 0.3, -2.0), net.springs);
-  obj.set_fixed_dofs(net.top_row_fixed());
-  return obj;
-}
 }  // namespace
 
 TEST_CASE("projected Newton converges quadratically on a spring net in tension") {

@@ -12,6 +12,8 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -159,7 +161,10 @@ TEST_CASE("2D grid: borders are the first and last columns, hang pins the top co
 
 TEST_CASE("stretch / squash: handles translate by v h per step, exactly, free nodes untouched") {
   const Eigen::MatrixXd X = lattice(11, 3, 3, 1.0, 0.25, 0.25);
-  for (auto [name, v] : {std::pair{"stretch", 0.1}, {"squash", -0.03}}) {
+  for (const std::pair<const char*, double>& c : {std::pair{"stretch", 0.1}, {"squash", -0.03}}) {
+    // Named variables, not structured bindings: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const char* name = c.first;
+    const double v = c.second;
     CAPTURE(name);
     AnimationScript s = AnimationScript::create(name, X);
     CHECK(s.left_border().size() == 9);
@@ -190,7 +195,11 @@ TEST_CASE("stretch / squash: handles translate by v h per step, exactly, free no
 TEST_CASE("twist rotates each border rigidly by omega h per step about the x-parallel bbox-centre axis") {
   const Eigen::MatrixXd X = lattice(11, 3, 3, 1.0, 0.25, 0.25);
   const Eigen::Vector3d centre(0.5, 0.125, 0.125);
-  for (auto [name, omega, v] : {std::tuple{"twist", 0.1 * kPi, 0.0}, {"twistnstretch", 0.1 * kPi, 0.1}}) {
+  for (const std::tuple<const char*, double, double>& c :
+       {std::tuple{"twist", 0.1 * kPi, 0.0}, {"twistnstretch", 0.1 * kPi, 0.1}}) {
+    // Named variables, not structured bindings: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const char* name = std::get<0>(c);
+    const double omega = std::get<1>(c), v = std::get<2>(c);
     CAPTURE(name);
     AnimationScript s = AnimationScript::create(name, X);
     Eigen::MatrixXd x = X;
@@ -288,7 +297,10 @@ TEST_CASE("bend: the pivots stay put, the rest of each border rotates about z th
 TEST_CASE("rubberBandPull: releases the waist at the predicted step and reports the fixed-set change") {
   // y spacing 0.025: bottom band y = 0, top band y = 1, waist y = 0.5 (strictly inside all limits).
   const Eigen::MatrixXd X = lattice(3, 41, 2, 0.4, 1.0, 0.2);
-  for (auto [h, release_call] : {std::pair{0.025, 80}, {0.01, 200}}) {
+  for (const std::pair<double, int>& c : {std::pair{0.025, 80}, {0.01, 200}}) {
+    // Named variables, not structured bindings: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const double h = c.first;
+    const int release_call = c.second;
     CAPTURE(h);
     AnimationScript s = AnimationScript::create("rubberBandPull", X, {.handle_ratio = 0.3});  // ratio ignored
     Eigen::MatrixXd x = X;

@@ -53,7 +53,7 @@ void write_file(const fs::path& p, const std::string& text) {
   out << text;
 }
 
-std::string error_of(auto&& f) {
+std::string scene_error_of(auto&& f) {
   try {
     f();
   } catch (const SceneError& e) {
@@ -135,7 +135,7 @@ TEST_CASE("every original script imports (or names its missing mesh)") {
       ++imported;
       all_warnings.insert(all_warnings.end(), warnings.begin(), warnings.end());
     } else {
-      const std::string err = error_of([&] { import_dot_script(entry.path(), tet_dir()); });
+      const std::string err = scene_error_of([&] { import_dot_script(entry.path(), tet_dir()); });
       CHECK(contains(err, "mesh not found"));
       CHECK(contains(err, fs::path(mesh).filename().string()));
       ++missing;
@@ -384,10 +384,10 @@ TEST_CASE("importer: timeStepper forms") {
   CHECK(with("ADMMDD 8").method == "admm-dd");
   CHECK(with("ADMMDD 8").max_iterations == 1000);  // the original's ADMM-DD cap
   CHECK(with("Newton").max_iterations == 10000);
-  CHECK(contains(error_of([&] { with("DOT -1"); }), "ts.txt:4"));
-  CHECK(contains(error_of([&] { with("DOT -3"); }), "ts.txt:4"));
-  CHECK(contains(error_of([&] { with("Newton 3"); }), "takes no values"));
-  const std::string unknown = error_of([&] { with("Jacobi"); });
+  CHECK(contains(scene_error_of([&] { with("DOT -1"); }), "ts.txt:4"));
+  CHECK(contains(scene_error_of([&] { with("DOT -3"); }), "ts.txt:4"));
+  CHECK(contains(scene_error_of([&] { with("Newton 3"); }), "takes no values"));
+  const std::string unknown = scene_error_of([&] { with("Jacobi"); });
   CHECK(contains(unknown, "ts.txt:4"));
   CHECK(contains(unknown, "unknown timeStepper \"Jacobi\""));
   CHECK(method_from_dot_stepper("ADMMPD") == "admm-pd");
@@ -397,7 +397,7 @@ TEST_CASE("importer: timeStepper forms") {
 TEST_CASE("importer errors name path:line") {
   const fs::path dir = temp_dir("import_errors");
   write_file(dir / "bar17K.msh", "dummy");
-  auto err = [&](const std::string& text) { return error_of([&] { import_dot_script_text(text, "e.txt", dir); }); };
+  auto err = [&](const std::string& text) { return scene_error_of([&] { import_dot_script_text(text, "e.txt", dir); }); };
   CHECK(contains(err(kMinimal + "frobnicate 3\n"), "e.txt:5: unknown key \"frobnicate\""));
   CHECK(contains(err(kMinimal + "restart status12\n"), "e.txt:5: restart"));
   CHECK(contains(err(kMinimal + "restart status12\n"), "not supported"));
@@ -419,13 +419,13 @@ TEST_CASE("importer errors name path:line") {
   CHECK(contains(missing, "e.txt:4: mesh not found"));
   CHECK(contains(missing, "input/tetMeshes/horse38K.msh"));
   CHECK(contains(missing, dir.string()));
-  CHECK(contains(error_of([&] { import_dot_script(dir / "absent.txt", dir); }), "cannot open"));
+  CHECK(contains(scene_error_of([&] { import_dot_script(dir / "absent.txt", dir); }), "cannot open"));
 }
 
 TEST_CASE("importer: a real script against a mesh directory without its mesh") {
   require_shared_data();
   const fs::path empty = temp_dir("import_empty_mesh_dir");
-  const std::string e = error_of([&] { import_dot_script(scenes_dir() / "bunny5K_LTSS_DOT.txt", empty); });
+  const std::string e = scene_error_of([&] { import_dot_script(scenes_dir() / "bunny5K_LTSS_DOT.txt", empty); });
   CHECK(contains(e, "bunny5K_LTSS_DOT.txt:11: mesh not found"));
   CHECK(contains(e, "input/tetMeshes/bunny5K.msh"));
   CHECK(contains(e, empty.string()));
@@ -488,7 +488,7 @@ TEST_CASE("JSON round trip") {
 }
 
 TEST_CASE("JSON: unknown keys and type errors are named by JSON pointer") {
-  auto err = [](const std::string& text) { return error_of([&] { scene_from_json_text(text, "scene.json"); }); };
+  auto err = [](const std::string& text) { return scene_error_of([&] { scene_from_json_text(text, "scene.json"); }); };
   const std::string base = R"("mesh": {"path": "a.msh"})";
   CHECK(contains(err("{" + base + R"(, "material": {"youngs": 1e5}})"), "scene.json: unknown key \"/material/youngs\""));
   CHECK(contains(err("{" + base + R"(, "colour": 1})"), "scene.json: unknown key \"/colour\""));
@@ -507,7 +507,7 @@ TEST_CASE("JSON: unknown keys and type errors are named by JSON pointer") {
   CHECK(contains(err("[1, 2]"), "\"/\" must be an object"));
   CHECK(contains(err("{}"), "missing key \"/mesh\""));
   CHECK(contains(err("{ \"mesh\": "), "scene.json: JSON syntax error"));
-  CHECK(contains(error_of([] { load_scene_json("/nonexistent/dir/s.json"); }), "cannot open"));
+  CHECK(contains(scene_error_of([] { load_scene_json("/nonexistent/dir/s.json"); }), "cannot open"));
   // Accepted variants.
   CHECK(!scene_from_json_text("{" + base + R"(, "gravity": false, "rotation": null})").gravity.enabled);
   CHECK(scene_from_json_text("{" + base + R"(, "time": {"frames": 10.0}})").time.frames == 10);
@@ -528,7 +528,7 @@ TEST_CASE("validate() names the field") {
   Scene t = s;
   t.time.dt = -0.1;
   CHECK(contains(first_error(t), "/time/dt must be > 0, got -0.1"));
-  CHECK(contains(error_of([&] { t.validate(); }), "/time/dt"));
+  CHECK(contains(scene_error_of([&] { t.validate(); }), "/time/dt"));
   t = s;
   t.material.poisson = 0.5;
   CHECK(contains(first_error(t), "/material/poisson must be in (-1, 0.5), got 0.5"));
@@ -579,7 +579,7 @@ TEST_CASE("validate() names the field") {
   t.solver.method = "?";
   CHECK(t.validation_errors().size() == 3);
   // A validation failure through the JSON reader names the file.
-  CHECK(contains(error_of([] { scene_from_json_text(R"({"mesh": {"path": "a"}, "time": {"dt": -1}})", "s.json"); }),
+  CHECK(contains(scene_error_of([] { scene_from_json_text(R"({"mesh": {"path": "a"}, "time": {"dt": -1}})", "s.json"); }),
                  "s.json: invalid scene:\n  /time/dt must be > 0"));
 }
 
@@ -707,7 +707,10 @@ TEST_CASE("warm starts: named in JSON (integers accepted), the original's intege
       {"jacobi", WarmStart::kJacobi},
   };
   int k = 0;
-  for (const auto& [name, w] : all) {
+  for (const auto& entry : all) {
+    // Named references, not a structured binding: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const auto& name = entry.first;
+    const auto& w = entry.second;
     CAPTURE(name);
     CHECK(to_original(w) == k);
     CHECK(to_string(w) == name);

@@ -107,7 +107,9 @@ TEST_CASE("Automatic FCR tets equal the hand-written FCR: values, gradients 1e-1
   iso_test::Rng rng(11);
   const FixedCorotational model{1.3, 7.0};
   const AutoFcr density{model.mu, model.lambda};
-  for (const auto& [lo, hi] : {std::pair{0.5, 1.6}, std::pair{-1.0, 1.4}}) {
+  for (const std::pair<double, double>& range : {std::pair{0.5, 1.6}, std::pair{-1.0, 1.4}}) {
+    // Named variables, not structured bindings: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const double lo = range.first, hi = range.second;
     CAPTURE(lo);
     const Sample<3> s = sample<3>(200, lo, hi, rng);
     const SimplexEnergy<FixedCorotational, 3> hand(s.rest, s.simplices, model);

@@ -98,7 +98,10 @@ TEST_CASE("project data: copies match the shared files and parse") {
                                                         {"gecko.obj", "2d/gecko.obj"},
                                                         {"gecko_constraints.txt", "2d/gecko_constraints.txt"},
                                                         {"cat_f1500.obj", "uv/cat_f1500.obj"}};
-  for (const auto& [mine, theirs] : copies) {
+  for (const auto& copy : copies) {
+    // Named references, not a structured binding: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const auto& mine = copy.first;
+    const auto& theirs = copy.second;
     CAPTURE(mine);
     REQUIRE(fs::exists(data / mine));
     CHECK(mesh_test::read_text(data / mine) == mesh_test::read_text(shared / theirs));

@@ -175,7 +175,10 @@ TEST_CASE("AQP and Laplacian-initialized L-BFGS use the problem's constant matri
     if (method == "aqp") CHECK(w.result.summary.restarts > 0);
     energy[method] = w.result.energy_normalized;
   }
-  for (const auto& [method, e] : energy) {
+  for (const auto& entry : energy) {
+    // Named variables, not structured bindings: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const std::string& method = entry.first;
+    const double e = entry.second;
     INFO(method << " " << e << " vs pn " << energy["pn"]);
     CHECK(std::abs(e - energy["pn"]) <= 1e-4 * energy["pn"]);
   }
