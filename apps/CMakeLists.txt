@@ -2,7 +2,8 @@
 find_package(CLI11 REQUIRED)
 add_executable(dd_opt_cli dd_opt/main.cpp dd_opt/simulate_command.cpp dd_opt/bench_command.cpp dd_opt/bench_plots.cpp
   dd_opt/deform_command.cpp dd_opt/uv_command.cpp)
-set_target_properties(dd_opt_cli PROPERTIES OUTPUT_NAME dd_opt)
+# One translation unit (a unity build): the subcommands parse the same problem headers.
+set_target_properties(dd_opt_cli PROPERTIES OUTPUT_NAME dd_opt UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 0)
 target_link_libraries(dd_opt_cli PRIVATE dd_opt::elastodynamics dd_opt::deform dd_opt::uv CLI11::CLI11 TBB::tbb)
 target_compile_definitions(dd_opt_cli PRIVATE
   DD_OPT_DEFAULT_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes"

@@ -119,7 +119,7 @@ int run_deform(const DeformArgs& a) {
   options.mu = a.mu;
   options.lambda = a.lambda;
   {
-    const auto names = method_names();
+    const auto names = deform::method_names();
     if (std::find(names.begin(), names.end(), a.method) == names.end())
       throw DeformError("unknown method \"" + a.method + "\" (known: " + join_names(names) + ")");
   }
@@ -208,7 +208,7 @@ void add_deform_command(CLI::App& app) {
   cmd->add_option("--rule", args.rules, "slab rule `AXIS min|max RATIO [translate ..] [rotate DEG [AXIS]] [scale S]`");
   cmd->add_option("-o,--out", args.out, "output directory")->required();
   cmd->add_option("--energy", args.energy, "sd, arap or neo-hookean")->default_val("sd");
-  cmd->add_option("--method", args.method, "solver: " + join_names(method_names()))
+  cmd->add_option("--method", args.method, "solver: " + join_names(deform::method_names()))
       ->default_val("dot");
   cmd->add_option("--tol", args.tolerance, "characteristic-norm tolerance of the final solve")->default_val(1e-3);
   cmd->add_option("--increment-tol", args.increment_tolerance, "CN tolerance of intermediate increments")

@@ -8,10 +8,11 @@ dd_opt_add_library(elastodynamics
     src/warm_start.cpp
     src/dot_script.cpp
     src/animation.cpp
+    src/checkpoint.cpp
+    src/simulate.cpp
+  SEPARATE_SOURCES
     src/simulation.cpp
     src/time_step_registry.cpp
-    src/checkpoint.cpp
     src/admm_pd.cpp
     src/admm_dd.cpp
-    src/simulate.cpp
   LINK dd_opt::dd_opt dd_opt::isotropic dd_opt::mesh nlohmann_json::nlohmann_json)
