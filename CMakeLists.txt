@@ -13,6 +13,7 @@ option(DD_OPT_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(DD_OPT_BUILD_APPS "Build the problems, the dd_opt command-line tool and the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(DD_OPT_BUILD_BENCH "Build the benchmarks (needs DD_OPT_BUILD_APPS)" ON)
 option(DD_OPT_WITH_CERES_TESTS "Build the Ceres reference checks" ON)
+option(DD_OPT_WITH_PYTHON "Build the dd_opt Python module (pybind11; needs DD_OPT_BUILD_APPS)" ${PROJECT_IS_TOP_LEVEL})
 option(DD_OPT_BUILD_FUZZERS "Build the libFuzzer targets of the input readers (clang only; see fuzz/)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -46,6 +47,10 @@ target_link_libraries(dd_opt INTERFACE dd_opt_core dd_opt_linear dd_opt_decompos
 
 if(DD_OPT_BUILD_TESTS)
   enable_testing()
+  # The small meshes shipped in the repository (data/), and the larger shared data set (the
+  # team's ../shared/data), which the tests that need it (C++ and Python) read from here.
+  set(DD_OPT_PROJECT_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
+  set(DD_OPT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Directory of the shared meshes and DOT scenes")
 endif()
 
 if(DD_OPT_BUILD_APPS)
@@ -54,6 +59,10 @@ if(DD_OPT_BUILD_APPS)
   if(DD_OPT_BUILD_BENCH)
     add_subdirectory(bench)
   endif()
+endif()
+# The Python module, before tests/ (whose install test imports it from the install).
+if(DD_OPT_BUILD_APPS AND DD_OPT_WITH_PYTHON)
+  add_subdirectory(python)
 endif()
 if(DD_OPT_BUILD_EXAMPLES)
   add_subdirectory(examples)

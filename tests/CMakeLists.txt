@@ -1,11 +1,7 @@
 find_package(doctest REQUIRED)
 include(doctest)
 
-# Directory with the small meshes shipped in the repository (data/).
-set(DD_OPT_PROJECT_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
-# The larger shared data set (the team's ../shared/data); tests that need it read it from here.
-set(DD_OPT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Directory of the shared meshes and DOT scenes")
-
+# DD_OPT_PROJECT_DATA_DIR and DD_OPT_SHARED_DATA_DIR: the top-level CMakeLists.txt.
 add_library(dd_opt_test_main STATIC test_main.cpp)
 target_link_libraries(dd_opt_test_main PUBLIC doctest::doctest dd_opt::dd_opt)
 target_compile_definitions(dd_opt_test_main PUBLIC

@@ -84,14 +84,13 @@ int run_uv(const UvArgs& a) {
     std::fprintf(stderr, "dd_opt uv: %s, %lld vertices, %lld faces, energy %s, method %s\n", a.mesh.c_str(),
                  (long long)surface.vertices.rows(), (long long)surface.faces.rows(), uv::to_string(o.energy).c_str(),
                  o.method.c_str());
-  double area = 0.0;
   if (!a.quiet)
     o.on_iteration = [&](const IterationRecord& r, const Eigen::MatrixXd&) {
       if (r.iteration % 100 == 0)
         std::fprintf(stderr, "  iteration %d: energy %.10g, |g| %.3e\n", r.iteration, r.energy, r.gradient_norm);
+      return true;
     };
   const uv::UvResult r = uv::parameterize(surface, o, a.mesh);
-  area = r.total_area;
 
   fs::create_directories(dir);
   mesh::write_obj(out, surface.vertices, surface.faces, r.uv);
@@ -113,54 +112,18 @@ int run_uv(const UvArgs& a) {
   }
 #endif
 
-  const auto& s = r.summary;
-  nlohmann::json j{{"mesh", a.mesh},
-                   {"vertices", surface.vertices.rows()},
-                   {"faces", surface.faces.rows()},
-                   {"energy_name", uv::to_string(o.energy)},
-                   {"method", s.solver},
-                   {"energy", r.energy},
-                   {"energy_normalized", r.energy_normalized},
-                   {"initial_energy_normalized", r.initial_energy_normalized},
-                   {"total_area", area},
-                   {"sigma_min", r.sigma_min},
-                   {"sigma_max", r.sigma_max},
-                   {"flipped", r.flipped},
-                   {"max_flipped_any_iterate", r.max_flipped_iterate},
-                   {"iterations", s.iterations},
-                   {"converged", s.converged()},
-                   {"termination", to_string(s.termination)},
-                   {"gradient_norm", s.final_gradient_norm},
-                   {"gradient_target", r.gradient_target},
-                   {"tolerance", o.tolerance},
-                   {"initial_map", uv::to_string(r.initial)},
-                   {"cotan_flipped", r.cotan_flipped},
-                   {"subdomains", r.subdomains},
-                   {"threads", a.threads},
-                   {"time_s", r.solve_time_s},
-                   {"setup_time_s", r.setup_time_s},
-                   {"output", out.string()},
-                   {"pictures", pictures}};
-  j["solver"] = dd_opt::to_json(s, false);
-  if (!a.no_records) {
-    auto& rec = j["records"] = nlohmann::json::array();
-    double t = 0.0;
-    for (const auto& it : s.records) {
-      t += it.time.total;
-      rec.push_back({{"iteration", it.iteration},
-                     {"energy_normalized", it.energy / area},
-                     {"gradient_norm", it.gradient_norm},
-                     {"step", it.step},
-                     {"line_search_evaluations", it.line_search_evaluations},
-                     {"time_s", t}});
-    }
-  }
+  nlohmann::json j{{"mesh", a.mesh}, {"vertices", surface.vertices.rows()}, {"faces", surface.faces.rows()}};
+  j.update(uv::to_json(r, o, !a.no_records));
+  j["threads"] = a.threads;
+  j["output"] = out.string();
+  j["pictures"] = pictures;
   {
     std::ofstream f(summary_path);
     if (!f) throw std::runtime_error(summary_path.string() + ": cannot write the summary");
     f << j.dump(2) << "\n";
   }
 
+  const SolverSummary& s = r.summary;
   std::printf("%s: %lld faces, %s, %s start%s\n", a.mesh.c_str(), (long long)surface.faces.rows(),
               uv::to_string(o.energy).c_str(), uv::to_string(r.initial),
               r.cotan_flipped ? (" (cotan flipped " + std::to_string(r.cotan_flipped) + ")").c_str() : "");

@@ -35,11 +35,26 @@ nlohmann::json to_json(const OptionRecord& options) {
   return out;
 }
 
+nlohmann::json to_json(const PhaseTimes& t) {
+  return {{"gradient", t.gradient},       {"hessian", t.hessian},         {"factorization", t.factorization},
+          {"direction", t.direction}, {"line_search", t.line_search}, {"total", t.total}};
+}
+
+nlohmann::json to_json(const IterationRecord& r) {
+  return {{"iteration", r.iteration},
+          {"energy", r.energy},
+          {"gradient_norm", r.gradient_norm},
+          {"step", r.step},
+          {"step_norm", r.step_norm},
+          {"directional_derivative", r.directional_derivative},
+          {"line_search_evaluations", r.line_search_evaluations},
+          {"restarted", r.restarted},
+          {"hessian_shift", r.hessian_shift},
+          {"gradient_descent", r.gradient_descent},
+          {"time_s", to_json(r.time)}};
+}
+
 nlohmann::json to_json(const SolverSummary& s, bool with_records) {
-  auto times = [](const PhaseTimes& t) {
-    return nlohmann::json{{"gradient", t.gradient}, {"hessian", t.hessian},   {"factorization", t.factorization},
-                          {"direction", t.direction}, {"line_search", t.line_search}, {"total", t.total}};
-  };
   nlohmann::json j{{"solver", s.solver},
                    {"termination", to_string(s.termination)},
                    {"converged", s.converged()},
@@ -55,22 +70,11 @@ nlohmann::json to_json(const SolverSummary& s, bool with_records) {
                    {"restarts", s.restarts},
                    {"regularized_iterations", s.regularized_iterations},
                    {"gradient_descent_iterations", s.gradient_descent_iterations},
-                   {"time_s", times(s.time)},
+                   {"time_s", to_json(s.time)},
                    {"options", s.options.empty() ? nlohmann::json() : to_json(s.options)}};
   if (with_records) {
-    auto& rec = j["records"] = nlohmann::json::array();
-    for (const auto& r : s.records)
-      rec.push_back({{"iteration", r.iteration},
-                     {"energy", r.energy},
-                     {"gradient_norm", r.gradient_norm},
-                     {"step", r.step},
-                     {"step_norm", r.step_norm},
-                     {"directional_derivative", r.directional_derivative},
-                     {"line_search_evaluations", r.line_search_evaluations},
-                     {"restarted", r.restarted},
-                     {"hessian_shift", r.hessian_shift},
-                     {"gradient_descent", r.gradient_descent},
-                     {"time_s", times(r.time)}});
+    auto& records = j["records"] = nlohmann::json::array();
+    for (const auto& r : s.records) records.push_back(to_json(r));
   }
   return j;
 }

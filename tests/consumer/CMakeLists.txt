@@ -9,6 +9,11 @@ if(TARGET dd_opt_mesh AND TARGET dd_opt_elastodynamics AND TARGET dd_opt_uv AND 
    TARGET dd_opt_deform)
   set(_dd_opt_with_components ON)
 endif()
+# The Python module is checked from the install too when this build made it.
+set(_dd_opt_python_args)
+if(TARGET dd_opt_python)
+  set(_dd_opt_python_args "-DPYTHON_EXECUTABLE=${Python3_EXECUTABLE}" "-DPYTHON_INSTALL_DIR=${DD_OPT_PYTHON_INSTALL_DIR}")
+endif()
 add_test(NAME install:consumer
   COMMAND "${CMAKE_COMMAND}"
     "-DDD_OPT_BUILD_DIR=${PROJECT_BINARY_DIR}"
@@ -24,7 +29,9 @@ add_test(NAME install:consumer
     "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
     "-DCXX_FLAGS_CONFIG=${CMAKE_CXX_FLAGS_${_dd_opt_bt}}"
     "-DEXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+    ${_dd_opt_python_args}
     -P "${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake")
 set_tests_properties(install:consumer PROPERTIES LABELS install TIMEOUT 600)
 unset(_dd_opt_bt)
 unset(_dd_opt_with_components)
+unset(_dd_opt_python_args)

@@ -7,7 +7,9 @@
 #      generator as the build under test, and check that it found dd_opt in that prefix;
 #   3. build it; 4. run its programs (with WITH_COMPONENTS: also the ones that use the problem
 #      components mesh, elastodynamics and uv);
-#   5. configure unknown_component/ (COMPONENTS uv nonsense), which must fail naming "nonsense".
+#   5. configure unknown_component/ (COMPONENTS uv nonsense), which must fail naming "nonsense";
+#   6. with PYTHON_EXECUTABLE and PYTHON_INSTALL_DIR (the Python module was built): import the
+#      installed dd_opt package from the moved prefix, alone on its path, and parameterize the cat.
 # Step 1 also checks that no header of dd_opt::core (core/ diff/ energy/ objective/ assembly/
 # line_search/ stopping/ parallel/), of linear/, of solvers/ (but summary_json.hpp, dd_opt::json's)
 # or decomposition/partitioner.hpp includes a METIS, CHOLMOD, nlohmann/json or <dlfcn.h> header:
@@ -15,7 +17,8 @@
 # Inputs (-D): DD_OPT_BUILD_DIR, CONSUMER_SOURCE_DIR, UNKNOWN_COMPONENT_SOURCE_DIR, WORK_DIR,
 #              GENERATOR, MAKE_PROGRAM, CXX_COMPILER, BUILD_TYPE, CXX_FLAGS, CXX_FLAGS_CONFIG,
 #              EXE_LINKER_FLAGS, WITH_COMPONENTS (ON when the problem libraries were built),
-#              DATA_DIR (the repository's data/: the uv program parameterizes cat_f1500.obj).
+#              DATA_DIR (the repository's data/: the uv program parameterizes cat_f1500.obj),
+#              PYTHON_EXECUTABLE, PYTHON_INSTALL_DIR (optional, step 6).
 cmake_minimum_required(VERSION 3.22)
 
 foreach(var DD_OPT_BUILD_DIR CONSUMER_SOURCE_DIR UNKNOWN_COMPONENT_SOURCE_DIR WORK_DIR DATA_DIR GENERATOR CXX_COMPILER)
@@ -158,3 +161,21 @@ if(at EQUAL -1)
   message(FATAL_ERROR "[consumer] find_package(dd_opt COMPONENTS uv nonsense) failed without naming the component:\n${out}${err}")
 endif()
 message(STATUS "[consumer] unknown component: failed as expected")
+
+# ---- 6. the installed Python package -----------------------------------------------------------
+if(PYTHON_EXECUTABLE AND PYTHON_INSTALL_DIR)
+  set(package "${prefix}/${PYTHON_INSTALL_DIR}/dd_opt")
+  foreach(f __init__.py __init__.pyi py.typed)
+    if(NOT EXISTS "${package}/${f}")
+      message(FATAL_ERROR "[consumer] the Python package's ${f} is not installed under ${package}")
+    endif()
+  endforeach()
+  execute_process(COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${prefix}/${PYTHON_INSTALL_DIR}" PYTHONNOUSERSITE=1
+      "${PYTHON_EXECUTABLE}" -c
+      "import dd_opt; assert dd_opt.__file__.startswith('${package}'), dd_opt.__file__; print(dd_opt.uv(*dd_opt.read_mesh('${DATA_DIR}/cat_f1500.obj'))[1]['energy_normalized'])"
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "^[4-9]\\.[0-9]+")
+    message(FATAL_ERROR "[consumer] the installed Python package failed (${rc}):\n${out}${err}")
+  endif()
+  message(STATUS "[consumer] installed Python package: energy_normalized ${out}")
+endif()

@@ -35,6 +35,7 @@ Watched run(const mesh::SurfaceMesh& m, uv::UvOptions o) {
   o.on_iteration = [&](const IterationRecord&, const Eigen::MatrixXd& uv) {
     ++w.callbacks;
     w.max_flipped = std::max(w.max_flipped, uv::count_flipped(m.faces, uv));
+    return true;
   };
   w.result = uv::parameterize(m, o);
   return w;
@@ -262,6 +263,7 @@ TEST_CASE("the pinned DOFs never move, also under DOT's coarse level") {
       b_max_shift = std::max(b_max_shift, std::abs(uv(b, 1) - b0));
       // The start was rotated so that a → b is horizontal; b's v is pinned, so it stays so.
       horizontal_error = std::max(horizontal_error, std::abs(uv(b, 1) - uv(a, 1)) / std::abs(uv(b, 0) - uv(a, 0)));
+      return true;
     };
     const uv::UvResult r = uv::parameterize(cat, o);
     CHECK(r.summary.converged());
@@ -269,6 +271,24 @@ TEST_CASE("the pinned DOFs never move, also under DOT's coarse level") {
     CHECK(b_max_shift == 0.0);
     CHECK(horizontal_error <= 1e-12);
   }
+}
+
+TEST_CASE("a callback that returns false ends the solve at that iterate as user_abort") {
+  const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
+  uv::UvOptions o;
+  o.method = "pn";
+  o.tolerance = 1e-8;
+  int calls = 0;
+  Eigen::MatrixXd last;
+  o.on_iteration = [&](const IterationRecord&, const Eigen::MatrixXd& uv) {
+    last = uv;
+    return ++calls < 3;
+  };
+  const uv::UvResult r = uv::parameterize(cat, o);
+  CHECK(r.summary.termination == TerminationType::kUserAbort);
+  CHECK(calls == 3);
+  CHECK(r.summary.iterations == 3);
+  CHECK(r.uv == last);
 }
 
 TEST_CASE("unknown names and impossible options are clear errors") {

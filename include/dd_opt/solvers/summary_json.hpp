@@ -18,10 +18,19 @@ namespace dd_opt {
 /// a group ("a" and "a.b").
 nlohmann::json to_json(const OptionRecord& options);
 
+/// The phase times (s) as an object: gradient, hessian, factorization, direction, line_search,
+/// total.
+nlohmann::json to_json(const PhaseTimes& times);
+
+/// One iteration's record as an object: iteration, energy, gradient_norm, step, step_norm,
+/// directional_derivative, line_search_evaluations, restarted, hessian_shift,
+/// gradient_descent, and time_s (`to_json(record.time)`).
+nlohmann::json to_json(const IterationRecord& record);
+
 /// The summary as an object: solver, termination (its `to_string`), converged, message, the
 /// energies and gradient norms, gradient_target, the counts, time_s (the phase times, s),
 /// options (`to_json(summary.options)`), and with `with_records` the per-iteration records
-/// under "records", each with its own time_s.
+/// under "records" (`to_json(record)` each).
 nlohmann::json to_json(const SolverSummary& summary, bool with_records = true);
 
 }  // namespace dd_opt

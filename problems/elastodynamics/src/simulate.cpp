@@ -27,15 +27,7 @@ void load_scene_mesh(const Scene& scene, Eigen::MatrixXd& rest, Eigen::MatrixXi&
   elements = std::move(m.elements);
 }
 
-namespace {
-
-std::string frame_name(int frame) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%04d", frame);
-  return buf;
-}
-
-nlohmann::json frame_json(const FrameRecord& r) {
+nlohmann::json to_json(const FrameRecord& r) {
   return {{"frame", r.frame},
           {"iterations", r.iterations},
           {"converged", r.converged},
@@ -50,6 +42,14 @@ nlohmann::json frame_json(const FrameRecord& r) {
             {"factorization", r.phases.factorization},
             {"direction", r.phases.direction},
             {"line_search", r.phases.line_search}}}};
+}
+
+namespace {
+
+std::string frame_name(int frame) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%04d", frame);
+  return buf;
 }
 
 FrameRecord frame_from_json(const nlohmann::json& j) {
@@ -176,7 +176,7 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
       total += r.time_s;
       iterations += r.iterations;
       all_converged = all_converged && r.converged;
-      frames.push_back(frame_json(r));
+      frames.push_back(to_json(r));
     }
     const double n = std::max<double>(1.0, static_cast<double>(result.frames.size()));
     result.summary = {{"scene", scene.name},

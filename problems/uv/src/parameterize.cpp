@@ -9,9 +9,11 @@
 #include "dd_opt/isotropic/simplex_energy.hpp"
 #include "dd_opt/isotropic/switched_model.hpp"
 #include "dd_opt/solvers/registry.hpp"
+#include "dd_opt/solvers/summary_json.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -226,7 +228,7 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   context.options.callback = [&](const IterationRecord& r, const Vector& x) {
     const Eigen::MatrixXd uv = as_uv(x);
     max_flipped = std::max(max_flipped, count_flipped(F, uv));
-    if (options.on_iteration) options.on_iteration(r, uv);
+    if (options.on_iteration && !options.on_iteration(r, uv)) return CallbackResult::kAbort;
     return CallbackResult::kContinue;
   };
   context.incidence = incidence_of(objective.term<0>(), n);
@@ -310,6 +312,46 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   result.sigma_min = smin;
   result.sigma_max = smax;
   return result;
+}
+
+nlohmann::json to_json(const UvResult& r, const UvOptions& o, bool with_records) {
+  const SolverSummary& s = r.summary;
+  nlohmann::json j{{"energy_name", to_string(o.energy)},
+                   {"method", s.solver},
+                   {"energy", r.energy},
+                   {"energy_normalized", r.energy_normalized},
+                   {"initial_energy_normalized", r.initial_energy_normalized},
+                   {"total_area", r.total_area},
+                   {"sigma_min", r.sigma_min},
+                   {"sigma_max", r.sigma_max},
+                   {"flipped", r.flipped},
+                   {"max_flipped_any_iterate", r.max_flipped_iterate},
+                   {"iterations", s.iterations},
+                   {"converged", s.converged()},
+                   {"termination", to_string(s.termination)},
+                   {"gradient_norm", s.final_gradient_norm},
+                   {"gradient_target", r.gradient_target},
+                   {"tolerance", o.tolerance},
+                   {"initial_map", to_string(r.initial)},
+                   {"cotan_flipped", r.cotan_flipped},
+                   {"subdomains", r.subdomains},
+                   {"time_s", r.solve_time_s},
+                   {"setup_time_s", r.setup_time_s}};
+  j["solver"] = dd_opt::to_json(s, false);
+  if (with_records) {
+    auto& records = j["records"] = nlohmann::json::array();
+    double t = 0.0;
+    for (const auto& it : s.records) {
+      t += it.time.total;
+      records.push_back({{"iteration", it.iteration},
+                         {"energy_normalized", it.energy / r.total_area},
+                         {"gradient_norm", it.gradient_norm},
+                         {"step", it.step},
+                         {"line_search_evaluations", it.line_search_evaluations},
+                         {"time_s", t}});
+    }
+  }
+  return j;
 }
 
 }  // namespace dd_opt::uv

@@ -48,6 +48,11 @@ struct SimulateResult {
   std::vector<FrameRecord> frames;     ///< every frame, including resumed ones
 };
 
+/// A frame's record as summary.json holds it: frame, iterations, converged, grad_norm, target,
+/// time_s, termination, line_search_evaluations, and time_split_s (gradient, hessian,
+/// factorization, direction, line_search).
+nlohmann::json to_json(const FrameRecord& record);
+
 /// Loads the scene's mesh: the procedural grid, or the file (MSH, TetGen, planar OBJ).
 void load_scene_mesh(const Scene& scene, Eigen::MatrixXd& rest, Eigen::MatrixXi& elements);
 

@@ -40,6 +40,7 @@
 #include <dd_opt/uv/initial_map.hpp>
 
 #include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
 
 #include <functional>
 #include <string>
@@ -103,8 +104,9 @@ struct UvOptions {
   /// stiffness (`isotropic::Projection::kSecant`).
   UvHessian hessian = UvHessian::kProjected;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
-  /// print, so this is where a caller watches progress. May be empty.
-  std::function<void(const IterationRecord&, const Eigen::MatrixXd& uv)> on_iteration;
+  /// print, so this is where a caller watches progress. Returning false ends the solve there
+  /// (termination user_abort; the result is that iterate). May be empty.
+  std::function<bool(const IterationRecord&, const Eigen::MatrixXd& uv)> on_iteration;
 
   /// @return false with `*error` naming the offending field.
   bool validate(std::string* error) const;
@@ -127,6 +129,15 @@ struct UvResult {
   double setup_time_s = 0.0;    ///< checks, frames, initial map, method set-up
   double solve_time_s = 0.0;
 };
+
+/// The result as the summary a caller writes (`dd_opt uv`'s summary.json, the Python module's
+/// dict): energy_name, method, the energies, total_area, sigma_min/max, flipped,
+/// max_flipped_any_iterate, iterations, converged, termination, gradient_norm, gradient_target,
+/// tolerance, initial_map, cotan_flipped, subdomains, time_s (the solve), setup_time_s, the
+/// solver's summary under "solver" (`dd_opt::to_json`, without records) and, with
+/// `with_records`, one record per iteration under "records" (iteration, energy_normalized,
+/// gradient_norm, step, line_search_evaluations, time_s: the solve's time up to that record).
+nlohmann::json to_json(const UvResult& result, const UvOptions& options, bool with_records = true);
 
 /// Parameterizes `mesh` (checked with `check_disk`; `name` is used in error messages).
 /// @throws TopologyError for a non-disk, std::invalid_argument for invalid options or an unknown

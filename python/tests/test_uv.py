@@ -1,0 +1,81 @@
+"""dd_opt.uv on the cat: the CLI's result bit for bit, no flip, options honoured or refused."""
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import dd_opt
+from conftest import PROJECT_DATA, cli
+
+
+def test_uv_converges_without_flips_to_the_symmetric_dirichlet_range(cat):
+    V, F = cat
+    UV, s = dd_opt.uv(V, F, method="pn", tolerance=1e-5)
+    assert UV.shape == (V.shape[0], 2) and UV.dtype == np.float64
+    assert s["converged"] and s["termination"] == "converged"
+    assert s["flipped"] == 0 and s["max_flipped_any_iterate"] == 0
+    assert 4.0 <= s["energy_normalized"] < s["initial_energy_normalized"]
+    # Per-iteration records are arrays, one per field, from the start (record 0).
+    records = s["records"]
+    assert isinstance(records["energy_normalized"], np.ndarray)
+    assert records["iteration"].tolist() == list(range(s["iterations"] + 1))
+    assert np.all(np.diff(records["energy_normalized"]) <= 0.0)
+
+
+def test_uv_equals_the_command_line_tool_bit_for_bit(cat, tmp_path):
+    V, F = cat
+    UV, s = dd_opt.uv(V, F, method="dot", threads=2)
+    subprocess.run([str(cli()), "uv", str(PROJECT_DATA / "cat_f1500.obj"), "-o", str(tmp_path / "cat.obj"),
+                    "--method", "dot", "--threads", "2", "--quiet", "--no-pictures"], check=True,
+                   stdout=subprocess.DEVNULL)
+    cli_summary = json.loads((tmp_path / "summary.json").read_text())
+    assert s["iterations"] == cli_summary["iterations"]
+    # nlohmann::json writes doubles in their shortest round-trip form: equal text, equal bits.
+    assert s["energy"] == cli_summary["energy"]
+    assert s["records"]["energy_normalized"].tolist() == [r["energy_normalized"] for r in cli_summary["records"]]
+
+
+def test_uv_callback_sees_every_iteration_and_false_stops_the_solve(cat):
+    V, F = cat
+    seen = []
+
+    def stop_after_three(record):
+        seen.append(record["iteration"])
+        return len(seen) < 3
+
+    UV, s = dd_opt.uv(V, F, method="pn", tolerance=1e-8, callback=stop_after_three)
+    assert seen == [1, 2, 3]
+    assert s["termination"] == "user_abort" and s["iterations"] == 3
+    assert s["flipped"] == 0
+
+
+def test_uv_callback_exception_propagates_after_the_solve(cat):
+    V, F = cat
+
+    def fail(record):
+        raise RuntimeError("from the callback")
+
+    with pytest.raises(RuntimeError, match="from the callback"):
+        dd_opt.uv(V, F, method="pn", callback=fail)
+
+
+def test_uv_refuses_unknown_names_and_impossible_options_with_their_messages(cat):
+    V, F = cat
+    with pytest.raises(ValueError, match='unknown method "nope"'):
+        dd_opt.uv(V, F, method="nope")
+    with pytest.raises(ValueError, match="energy"):
+        dd_opt.uv(V, F, energy="nope")
+    with pytest.raises(ValueError, match="tolerance"):
+        dd_opt.uv(V, F, tolerance=-1.0)
+    with pytest.raises(TypeError, match="tolerence"):
+        dd_opt.uv(V, F, tolerence=1e-3)
+    with pytest.raises(ValueError, match="coarse"):
+        dd_opt.uv(V, F, coarse_space="cubic")
+
+
+def test_uv_rejects_a_surface_that_is_not_a_disk(cat):
+    V, F = cat
+    closed = np.vstack([F, F[:, ::-1]])  # every edge shared by 2+ faces: no boundary
+    with pytest.raises(ValueError):
+        dd_opt.uv(V, closed)
