@@ -356,6 +356,8 @@ class PyObjective {
       summary = objective.solve(x, request);
     }
     hook.raise_pending();
+    // Options the solver's validation refused: the same message, as the error it is here.
+    if (summary.termination == TerminationType::kInvalidOptions) throw py::value_error(summary.message);
     return py::make_tuple(unflatten(x, pieces_.dim), summary_dict(to_json(summary, request.keep_records)));
   }
 
@@ -384,6 +386,10 @@ void register_errors(py::module_& m) {
   static py::exception<elastodynamics::SceneError> scene_error(m, "SceneError", PyExc_ValueError);
   static py::exception<deform::DeformError> deform_error(m, "DeformError", PyExc_ValueError);
   static py::exception<uv::TopologyError> topology_error(m, "TopologyError", PyExc_ValueError);
+  mesh_error.attr("__doc__") = "A malformed or unreadable mesh file; the message names the file and line or byte.";
+  scene_error.attr("__doc__") = "An invalid scene or DOT script; the message names the file and line or JSON field.";
+  deform_error.attr("__doc__") = "Bad deformation input (handles, options, rest mesh), or no injective increment.";
+  topology_error.attr("__doc__") = "A surface that is not a disk (dd_opt.uv needs one boundary loop, no handles).";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -73,6 +73,26 @@ def test_ctrl_c_interrupts_a_solve_and_the_objective_stays_usable():
     assert s["iterations"] == 2
 
 
+def test_the_gil_is_released_during_a_solve():
+    objective, start = large_membrane()
+    count, done = [0], [False]
+
+    def spin():
+        while not done[0]:
+            count[0] += 1
+
+    thread = threading.Thread(target=spin)
+    thread.start()
+    try:
+        dd_opt.solve(objective, start, "lbfgs", max_iterations=60, records=False)
+    finally:
+        done[0] = True
+        thread.join()
+    # With the GIL held through the solve the thread would run only while the solver waits for
+    # it between iterations.
+    assert count[0] > 1000000
+
+
 def test_ctrl_c_in_a_callback_raises_after_the_solve():
     objective, start = large_membrane()
     timer = threading.Timer(0.3, _thread.interrupt_main)

@@ -100,6 +100,16 @@ def test_options_a_method_does_not_use_are_refused_by_name():
     assert s["options"]["history"] == 3
 
 
+def test_invalid_option_values_are_value_errors_with_the_solvers_messages():
+    objective, start = membrane()
+    with pytest.raises(ValueError, match="gradient_tolerance must be >= 0"):
+        dd_opt.solve(objective, start, "pn", gradient_tolerance=-1.0)
+    with pytest.raises(ValueError, match="history must be >= 0"):
+        dd_opt.solve(objective, start, "lbfgs", history=-2)
+    with pytest.raises(ValueError, match=r"line_search.armijo must be in \[0, 1\)"):
+        dd_opt.solve(objective, start, "dot", armijo=1.5)
+
+
 def test_an_inverted_start_is_reported_not_converged():
     objective, start = membrane()
     start[10] = start[11] + [0.0, 0.5]  # folds the triangles around node 10
