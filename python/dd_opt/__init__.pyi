@@ -104,9 +104,9 @@ class Objective:
         elements: _Indices,
         *,
         model: str = "neo-hookean",
-        mu: float = 1.0,
-        lambda_: float = 1.0,
-        s: float = 1.0,
+        mu: Optional[float] = None,
+        lambda_: Optional[float] = None,
+        s: Optional[float] = None,
         weight: float = 1.0,
     ) -> None: ...
     def add_springs(self, edges: _Indices, stiffness: _Real, rest_lengths: _Real, *, weight: float = 1.0) -> None: ...

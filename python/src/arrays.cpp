@@ -42,6 +42,10 @@ py::array checked(py::handle handle, const std::string& name, bool real, int ndi
     throw py::value_error(name + " must have shape " + expected_shape(ndim, rows, cols) + ", got " + shape_text(a));
   if (!(a.flags() & (py::array::c_style | py::array::f_style)))
     throw py::value_error(name + " must be contiguous (pass numpy.ascontiguousarray(" + name + "))");
+  // Entries are read through typed pointers: a byte-swapped or unaligned array (a view of a
+  // file's bytes, say) is converted once to the native, aligned form.
+  if (!a.dtype().attr("isnative").cast<bool>() || !a.attr("flags").attr("aligned").cast<bool>())
+    return a.attr("astype")(a.dtype().attr("newbyteorder")("="));
   return a;
 }
 
@@ -171,24 +175,15 @@ py::object column(const nlohmann::json& records, const std::vector<std::string>&
     }
     return out;
   }
-  if (first.is_boolean()) {
-    py::array_t<bool> out(n);
-    auto w = out.mutable_unchecked<1>();
-    for (py::ssize_t i = 0; i < n; ++i) w(i) = at(records[static_cast<std::size_t>(i)]).get<bool>();
+  auto array_of = [&]<class T>(T) -> py::object {
+    py::array_t<T> out(n);
+    auto w = out.template mutable_unchecked<1>();
+    for (py::ssize_t i = 0; i < n; ++i) w(i) = at(records[static_cast<std::size_t>(i)]).template get<T>();
     return out;
-  }
-  if (first.is_number_integer()) {
-    py::array_t<std::int64_t> out(n);
-    auto w = out.mutable_unchecked<1>();
-    for (py::ssize_t i = 0; i < n; ++i) w(i) = at(records[static_cast<std::size_t>(i)]).get<std::int64_t>();
-    return out;
-  }
-  if (first.is_number()) {
-    py::array_t<double> out(n);
-    auto w = out.mutable_unchecked<1>();
-    for (py::ssize_t i = 0; i < n; ++i) w(i) = at(records[static_cast<std::size_t>(i)]).get<double>();
-    return out;
-  }
+  };
+  if (first.is_boolean()) return array_of(bool{});
+  if (first.is_number_integer()) return array_of(std::int64_t{});
+  if (first.is_number()) return array_of(double{});
   py::list out;
   for (const auto& r : records) out.append(to_python(at(r)));
   return out;

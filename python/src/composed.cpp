@@ -17,10 +17,21 @@ constexpr std::array<ModelKind, 8> kModelKinds = {ModelKind::kFixedCorotational,
 
 std::span<const std::string_view> model_names() { return kModelNames; }
 
-ModelSpec parse_model(std::string_view name, int dim, double mu, double lambda, double s) {
+ModelSpec parse_model(std::string_view name, int dim, std::optional<double> mu_given,
+                      std::optional<double> lambda_given, std::optional<double> s_given) {
   for (std::size_t k = 0; k < kModelNames.size(); ++k) {
     if (kModelNames[k] != name) continue;
-    const ModelSpec spec{kModelKinds[k], mu, lambda, s};
+    const ModelKind kind = kModelKinds[k];
+    const bool elastic = kind == ModelKind::kFixedCorotational || kind == ModelKind::kStableNeoHookean ||
+                         kind == ModelKind::kNeoHookean;
+    auto refuse = [&](const char* parameter) {
+      throw std::invalid_argument(std::string(name) + " takes no parameter " + parameter);
+    };
+    if (!elastic && mu_given) refuse("mu");
+    if (!elastic && lambda_given) refuse("lambda_");
+    if (kind != ModelKind::kAmips && s_given) refuse("s");
+    const double mu = mu_given.value_or(1.0), lambda = lambda_given.value_or(1.0);
+    const ModelSpec spec{kind, mu, lambda, s_given.value_or(1.0)};
     if (spec.kind == ModelKind::kFixedCorotational &&
         !(mu >= 0.0 && lambda >= 0.0 && std::isfinite(mu) && std::isfinite(lambda)))
       throw std::invalid_argument("fixed-corotational: need finite mu >= 0 and lambda >= 0, got mu = " +

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
@@ -49,9 +50,11 @@ struct ModelSpec {
 /// The accepted names: "fixed-corotational", "stable-neo-hookean", "neo-hookean",
 /// "symmetric-dirichlet", "arap", "mips", "amips", "conformal".
 std::span<const std::string_view> model_names();
-/// @throws std::invalid_argument for an unknown name (listing the known ones), parameters the
-///         model refuses, or conformal in 3D (it is a model of triangles).
-ModelSpec parse_model(std::string_view name, int dim, double mu, double lambda, double s);
+/// `mu` and `lambda` (default 1) are the elasticity models' parameters, `s` (default 1) AMIPS's.
+/// @throws std::invalid_argument for an unknown name (listing the known ones), a parameter the
+///         model does not take or refuses, or conformal in 3D (it is a model of triangles).
+ModelSpec parse_model(std::string_view name, int dim, std::optional<double> mu, std::optional<double> lambda,
+                      std::optional<double> s);
 
 /// What a solve is asked: the method and the options the caller set (unset ones keep the
 /// method's defaults); a field the method does not use is refused by the registry.
@@ -67,6 +70,9 @@ struct SolveRequest {
 class TypedObjective {
  public:
   virtual ~TypedObjective() = default;
+  /// Held by whoever evaluates or solves: the evaluation buffers serve one caller at a time.
+  /// Recursive, so that a solve's callback, which runs on the solving thread, may evaluate.
+  std::recursive_mutex in_use;
   virtual double value(const Vector& x) const = 0;
   virtual double value_gradient(const Vector& x, Vector& g) const = 0;
   virtual SolverSummary solve(Vector& x, const SolveRequest& request) const = 0;

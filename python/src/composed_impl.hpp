@@ -18,6 +18,7 @@
 
 #include <memory>
 #include <stdexcept>
+#include <tuple>
 
 namespace dd_opt::python {
 
@@ -96,6 +97,13 @@ class Composed final : public TypedObjective {
 
   SolverSummary solve(Vector& x, const SolveRequest& r) const override {
     static const MethodRegistry<Objective> registry = MethodRegistry<Objective>::with_defaults();
+    // A keyword the caller gave for a field the method does not use is refused, also at the
+    // field's default value (the registry itself refuses only values that differ from it).
+    for (const auto& [given, field, keyword] :
+         {std::tuple{r.history.has_value(), "options.history", "history"},
+          std::tuple{r.overlap_layers.has_value(), "overlap_layers", "overlap_layers"}})
+      if (given && !registry.uses(r.method, field))
+        throw std::invalid_argument(std::string(keyword) + ": method \"" + r.method + "\" does not use it");
     MethodContext<Objective> context;
     context.objective = &objective_;
     context.options = registry.default_options(r.method);

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <utility>
+
 namespace dd_opt::python {
 
 IterationHook::IterationHook(py::object callback) : callback_(std::move(callback)) {
@@ -19,8 +21,13 @@ IterationHook::~IterationHook() {
 }
 
 bool IterationHook::operator()(const std::function<nlohmann::json()>& record) {
+  if (callback_.is_none()) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_check_ < std::chrono::milliseconds(20)) return true;
+    last_check_ = now;
+  }
   py::gil_scoped_acquire gil;
-  if (pending_) return false;
+  if (pending_ || pending_cpp_) return false;
   if (PyErr_CheckSignals() != 0) {
     pending_ = std::make_unique<py::error_already_set>();
     return false;
@@ -35,10 +42,14 @@ bool IterationHook::operator()(const std::function<nlohmann::json()>& record) {
   } catch (py::error_already_set& e) {
     pending_ = std::make_unique<py::error_already_set>(std::move(e));
     return false;
+  } catch (...) {
+    pending_cpp_ = std::current_exception();
+    return false;
   }
 }
 
 void IterationHook::raise_pending() {
+  if (pending_cpp_) std::rethrow_exception(std::exchange(pending_cpp_, nullptr));
   if (!pending_) return;
   std::unique_ptr<py::error_already_set> e = std::move(pending_);
   throw std::move(*e);

@@ -25,7 +25,9 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -51,12 +53,13 @@ std::string lower_extension(const fs::path& p) {
 // ---- Meshes ------------------------------------------------------------------------------------
 
 py::tuple read_mesh(const fs::path& path, std::optional<int> dim) {
+  if (dim && *dim != 2 && *dim != 3) throw py::value_error("dim must be 2 or 3, got " + std::to_string(*dim));
   const std::string ext = lower_extension(path);
+  if (ext == ".off" && dim == 2) throw py::value_error("dim=2: an .off file is a surface in 3D");
   if (ext == ".off" || (ext == ".obj" && dim.value_or(3) == 3)) {
     mesh::SurfaceMesh m = mesh::read_surface(path);
     return py::make_tuple(std::move(m.vertices), std::move(m.faces));
   }
-  if (dim && *dim != 2 && *dim != 3) throw py::value_error("dim must be 2 or 3, got " + std::to_string(*dim));
   mesh::SimplexMesh m = mesh::read_volume_mesh(path, dim.value_or(3));
   return py::make_tuple(std::move(m.vertices), std::move(m.elements));
 }
@@ -221,6 +224,7 @@ class PySimulation {
     elastodynamics::FrameRecord record;
     {
       py::gil_scoped_release unlocked;
+      const std::lock_guard lock(in_use_);
       record = simulation_->step();
     }
     return py::reinterpret_borrow<py::dict>(to_python(elastodynamics::to_json(record)));
@@ -229,7 +233,7 @@ class PySimulation {
   /// Steps `frames` times (default: the scene's frame count less the frames done). A signal
   /// (Ctrl-C) is raised between frames, so the state is always that of a finished frame.
   py::list run(std::optional<int> frames) {
-    const int count = frames.value_or(std::max(0, scene_.time.frames - simulation_->frame()));
+    const int count = frames.value_or(std::max(0, scene_.time.frames - frame()));
     if (count < 0) throw py::value_error("frames must be >= 0, got " + std::to_string(count));
     py::list out;
     for (int k = 0; k < count; ++k) {
@@ -239,24 +243,45 @@ class PySimulation {
     return out;
   }
 
-  Eigen::MatrixXd positions() const { return simulation_->positions(); }
-  Eigen::MatrixXd velocities() const { return unflatten(simulation_->velocities(), simulation_->dimension()); }
-  const Eigen::MatrixXi& elements() const { return simulation_->elements(); }
-  int frame() const { return simulation_->frame(); }
+  // The state is read and written under `in_use_`, taken without the GIL (a step holds it
+  // for as long as it runs), so a thread that reads while another steps waits for the frame.
+  template <class F>
+  auto locked(F&& f) const {
+    py::gil_scoped_release unlocked;
+    const std::lock_guard lock(in_use_);
+    return f();
+  }
+  Eigen::MatrixXd positions() const {
+    return locked([&] { return simulation_->positions(); });
+  }
+  Eigen::MatrixXd velocities() const {
+    return locked([&] { return unflatten(simulation_->velocities(), simulation_->dimension()); });
+  }
+  Eigen::MatrixXi elements() const {
+    return locked([&] { return Eigen::MatrixXi(simulation_->elements()); });
+  }
+  int frame() const {
+    return locked([&] { return simulation_->frame(); });
+  }
   int dimension() const { return simulation_->dimension(); }
   std::string method() const { return simulation_->method(); }
-  py::dict last_summary() const { return summary_dict(to_json(simulation_->last_summary())); }
+  py::dict last_summary() const {
+    return summary_dict(locked([&] { return to_json(simulation_->last_summary()); }));
+  }
   py::dict scene() const { return py::reinterpret_borrow<py::dict>(to_python(elastodynamics::to_json(scene_))); }
-  void checkpoint(const fs::path& path) const { simulation_->save_checkpoint(path); }
+  void checkpoint(const fs::path& path) const {
+    locked([&] { simulation_->save_checkpoint(path); });
+  }
   void resume(const fs::path& path) {
-    py::gil_scoped_release unlocked;
-    simulation_->load_checkpoint(path);
+    locked([&] { simulation_->load_checkpoint(path); });
   }
 
  private:
+
   elastodynamics::Scene scene_;
   std::unique_ptr<elastodynamics::Simulation> simulation_;
   int threads_ = 0;
+  mutable std::mutex in_use_;
 };
 
 // ---- Composed objectives -----------------------------------------------------------------------
@@ -265,22 +290,26 @@ class PySimulation {
 /// form when first evaluated or solved after a change.
 class PyObjective {
  public:
-  PyObjective(Index num_nodes, int dim) {
+  PyObjective(long long num_nodes, int dim) {
     if (dim != 2 && dim != 3) throw py::value_error("dim must be 2 or 3, got " + std::to_string(dim));
-    if (num_nodes < 1) throw py::value_error("num_nodes must be >= 1, got " + std::to_string(num_nodes));
+    if (num_nodes < 1 || num_nodes > std::numeric_limits<Index>::max() / dim)
+      throw py::value_error("num_nodes must be in [1, " + std::to_string(std::numeric_limits<Index>::max() / dim) +
+                            "], got " + std::to_string(num_nodes));
     pieces_.dim = dim;
     pieces_.num_nodes = num_nodes;
     pieces_.fixed_dofs.assign(static_cast<std::size_t>(num_nodes * dim), 0);
   }
 
-  void add_simplices(py::handle rest, py::handle elements, const std::string& model, double mu, double lambda,
-                     double s, double weight) {
+  // Each add checks all its input before it changes anything: a refused call adds nothing.
+  void add_simplices(py::handle rest, py::handle elements, const std::string& model, std::optional<double> mu,
+                     std::optional<double> lambda, std::optional<double> s, double weight) {
     const int d = pieces_.dim;
     const Eigen::MatrixXd X = real_matrix(rest, "rest", pieces_.num_nodes, d);
     const Eigen::MatrixXi T = index_matrix(elements, "elements", -1, d + 1, pieces_.num_nodes);
     const ModelSpec spec = parse_model(model, d, mu, lambda, s);
     check_weight(weight);
-    double factorial = d == 2 ? 2.0 : 6.0;
+    const double factorial = d == 2 ? 2.0 : 6.0;
+    std::vector<double> rest_edges, weights;
     for (Eigen::Index e = 0; e < T.rows(); ++e) {
       Eigen::MatrixXd Dm(d, d);
       for (int k = 0; k < d; ++k) Dm.col(k) = (X.row(T(e, k + 1)) - X.row(T(e, 0))).transpose();
@@ -288,11 +317,14 @@ class PyObjective {
       if (!(det > 0.0))
         throw py::value_error("elements[" + std::to_string(e) + "] is not positively oriented in rest (det = " +
                               std::to_string(det) + ")");
-      for (int a = 0; a <= d; ++a) pieces_.simplex_nodes.push_back(T(e, a));
-      pieces_.simplex_rest_edges.insert(pieces_.simplex_rest_edges.end(), Dm.data(), Dm.data() + d * d);
-      pieces_.simplex_weights.push_back(weight * det / factorial);
-      pieces_.simplex_models.push_back(spec);
+      rest_edges.insert(rest_edges.end(), Dm.data(), Dm.data() + d * d);
+      weights.push_back(weight * det / factorial);
     }
+    for (Eigen::Index e = 0; e < T.rows(); ++e)
+      for (int a = 0; a <= d; ++a) pieces_.simplex_nodes.push_back(T(e, a));
+    pieces_.simplex_rest_edges.insert(pieces_.simplex_rest_edges.end(), rest_edges.begin(), rest_edges.end());
+    pieces_.simplex_weights.insert(pieces_.simplex_weights.end(), weights.begin(), weights.end());
+    pieces_.simplex_models.insert(pieces_.simplex_models.end(), weights.size(), spec);
     typed_.reset();
   }
 
@@ -305,6 +337,8 @@ class PyObjective {
       if (E(s, 0) == E(s, 1)) throw py::value_error("edges[" + std::to_string(s) + "] joins a node to itself");
       if (!(k[s] >= 0.0)) throw py::value_error("stiffness[" + std::to_string(s) + "] must be >= 0");
       if (!(l[s] >= 0.0)) throw py::value_error("rest_lengths[" + std::to_string(s) + "] must be >= 0");
+    }
+    for (Eigen::Index s = 0; s < E.rows(); ++s) {
       pieces_.spring_nodes.push_back(E(s, 0));
       pieces_.spring_nodes.push_back(E(s, 1));
       pieces_.spring_stiffness.push_back(weight * k[s]);
@@ -329,22 +363,39 @@ class PyObjective {
   }
 
   void fix(py::handle nodes) {
-    for (Index v : index_vector(nodes, "nodes", -1, pieces_.num_nodes))
+    for (const Index v : index_vector(nodes, "nodes", -1, pieces_.num_nodes))
       for (int c = 0; c < pieces_.dim; ++c) pieces_.fixed_dofs[static_cast<std::size_t>(v * pieces_.dim + c)] = 1;
     typed_.reset();
   }
 
-  double value(py::handle x) { return typed().value(point(x)); }
+  double value(py::handle x) {
+    const Vector point_x = point(x);
+    const auto objective = typed();
+    py::gil_scoped_release unlocked;
+    const std::lock_guard lock(objective->in_use);
+    return objective->value(point_x);
+  }
 
   py::tuple value_gradient(py::handle x) {
+    const Vector point_x = point(x);
+    const auto objective = typed();
     Vector g;
-    const double f = typed().value_gradient(point(x), g);
+    double f = 0.0;
+    {
+      py::gil_scoped_release unlocked;
+      const std::lock_guard lock(objective->in_use);
+      f = objective->value_gradient(point_x, g);
+    }
     return py::make_tuple(f, unflatten(g, pieces_.dim));
   }
 
   py::tuple solve(py::handle x0, SolveRequest request, int threads, py::object callback) {
     Vector x = point(x0);
-    const TypedObjective& objective = typed();
+    if (request.subdomains && *request.subdomains < 1)
+      throw py::value_error("subdomains must be >= 1, got " + std::to_string(*request.subdomains));
+    // Held for the whole solve: a change of the pieces meanwhile (from the callback or another
+    // thread) builds a new objective and leaves this one alone.
+    const auto objective = typed();
     IterationHook hook(std::move(callback));
     request.callback = [&](const IterationRecord& r, const Vector&) {
       return hook([&] { return to_json(r); }) ? CallbackResult::kContinue : CallbackResult::kAbort;
@@ -353,7 +404,8 @@ class PyObjective {
     SolverSummary summary;
     {
       py::gil_scoped_release unlocked;
-      summary = objective.solve(x, request);
+      const std::lock_guard lock(objective->in_use);  // its evaluation buffers serve one solve at a time
+      summary = objective->solve(x, request);
     }
     hook.raise_pending();
     // Options the solver's validation refused: the same message, as the error it is here.
@@ -371,13 +423,13 @@ class PyObjective {
     if (!(w >= 0.0) || !std::isfinite(w)) throw py::value_error("weight must be finite and >= 0, got " + std::to_string(w));
   }
   Vector point(py::handle x) const { return flatten(real_matrix(x, "x", pieces_.num_nodes, pieces_.dim)); }
-  const TypedObjective& typed() {
+  std::shared_ptr<TypedObjective> typed() {
     if (!typed_) typed_ = pieces_.dim == 2 ? build<2>(pieces_) : build<3>(pieces_);
-    return *typed_;
+    return typed_;
   }
 
   Pieces pieces_;
-  std::unique_ptr<TypedObjective> typed_;
+  std::shared_ptr<TypedObjective> typed_;
 };
 
 void register_errors(py::module_& m) {
@@ -417,9 +469,10 @@ PYBIND11_MODULE(_core, m) {
   register_errors(m);
 
   m.def("read_mesh", &read_mesh, "path"_a, "dim"_a = py::none(),
-        R"(Reads a mesh: (V, F) of a surface (.obj, .off), (V, F) of a planar triangle mesh (.obj with
-dim=2) or (V, T) of a tet mesh (.msh, .node/.ele; dim=3 by default). V is float64 (n, d), F/T
-int32 (m, d+1), 0-based. Raises MeshError naming the file and line of a malformed entry.)");
+        R"(Reads a mesh: (V, F) of a surface (.obj, .off; V (n, 3), F (m, 3)), of a planar triangle mesh
+(.obj or .msh with dim=2; V (n, 2), F (m, 3)) or (V, T) of a tet mesh (.msh, .node/.ele; dim=3, the
+default; V (n, 3), T (m, 4)). V is float64, F and T int32 and 0-based. Raises MeshError naming the
+file and line of a malformed entry.)");
   m.def("write_obj", &write_obj, "path"_a, "V"_a, "F"_a, "uv"_a = py::none(),
         "Writes a triangle mesh as OBJ, with per-vertex texture coordinates uv (n, 2) when given.");
   m.def("write_vtu", &write_vtu, "path"_a, "V"_a, "elements"_a, "point_data"_a = py::none(),
@@ -444,8 +497,9 @@ kappa * ||l|| holds; no iterate has a flipped face. The other keywords are dd_op
 fields. UV is (n, 2); summary holds the energy ("energy_normalized": 4 is symmetric Dirichlet's
 minimum), iterations, termination, times, the solver's summary under "solver" and, with
 records=True, per-iteration arrays under "records". callback(record) is called after every
-iteration; returning False stops the solve (termination "user_abort"). threads > 0 limits the
-threads of this call.)");
+iteration with the solver's record (its energy is not normalized by the area); returning False
+stops the solve (termination "user_abort"). threads > 0 limits TBB's
+threads (for the whole process) while this call runs.)");
 
   const deform::DeformOptions deform_defaults;
   m.def("deform", &deform_mesh, "V"_a, "elements"_a, "handles"_a, "targets"_a, py::kw_only(), "energy"_a = "sd",
@@ -468,7 +522,8 @@ False stops.)");
 
 scene is a dict of the JSON scene format, the path of a JSON scene, or the path of an original DOT
 script (meshes looked up in mesh_dir, by default the script's folder). method overrides the
-scene's solver method; threads > 0 limits the threads of each step.)")
+scene's solver method; threads > 0 limits TBB's threads (for the whole process) during each step.
+The steps take no callback, and Ctrl-C stops run() between frames, not inside one.)")
       .def(py::init<py::object, std::optional<fs::path>, std::optional<std::string>, int>(), "scene"_a,
            py::kw_only(), "mesh_dir"_a = py::none(), "method"_a = py::none(), "threads"_a = 0)
       .def("step", &PySimulation::step, "Advances one frame; returns its record (iterations, converged, time_s, ...).")
@@ -494,12 +549,15 @@ scene's solver method; threads > 0 limits the threads of each step.)")
 
 with fixed nodes. Every simplex stays positively oriented (each model is a barrier). Positions x
 are (num_nodes, dim) float64 arrays. Solve with dd_opt.solve.)")
-      .def(py::init<dd_opt::Index, int>(), "num_nodes"_a, "dim"_a)
+      .def(py::init<long long, int>(), "num_nodes"_a, "dim"_a)
       .def("add_simplices", &PyObjective::add_simplices, "rest"_a, "elements"_a, py::kw_only(),
-           "model"_a = "neo-hookean", "mu"_a = 1.0, "lambda_"_a = 1.0, "s"_a = 1.0, "weight"_a = 1.0,
+           "model"_a = "neo-hookean", "mu"_a = py::none(), "lambda_"_a = py::none(), "s"_a = py::none(),
+           "weight"_a = 1.0,
            R"(Adds triangles (dim 2, elements (m, 3)) or tets (dim 3, (m, 4)) of the rest shape rest
 (num_nodes, dim), each weighted by weight times its rest measure, with the isotropic model `model`
-(one of dd_opt.model_names(); mu, lambda_: Lame parameters; s: AMIPS's exponent scale).)")
+(one of dd_opt.model_names()). mu and lambda_ (Lame parameters, default 1) are the three
+elasticity models' (fixed-corotational, stable-neo-hookean, neo-hookean), s (default 1) AMIPS's
+exponent scale; a parameter the model does not take is refused.)")
       .def("add_springs", &PyObjective::add_springs, "edges"_a, "stiffness"_a, "rest_lengths"_a, py::kw_only(),
            "weight"_a = 1.0, "Adds springs 1/2 weight k (|x_b - x_a| - l)^2: edges (s, 2), stiffness and rest_lengths (s,).")
       .def("add_nodal_quadratic", &PyObjective::add_nodal_quadratic, "weights"_a, "targets"_a, py::kw_only(),
@@ -545,7 +603,7 @@ are (num_nodes, dim) float64 arrays. Solve with dd_opt.solve.)")
 Options left at None keep the method's defaults (dd_opt's LbfgsOptions / StoppingCriteria fields:
 gradient_tolerance is the absolute ||g|| target, armijo the line search's constant; subdomains and
 overlap_layers shape the decomposition of dot, lbfgs-jh and gsdd). An option the method does not
-use is refused with ValueError naming it. lbfgs-pd and aqp use the coordinate average of the
+use is refused with ValueError naming it, as are invalid values (the solver's message). lbfgs-pd and aqp use the coordinate average of the
 Hessian at x0 as their constant matrix. callback(record) after every iteration; returning False
 stops (termination "user_abort").)");
 

@@ -38,6 +38,17 @@ def test_fortran_order_and_other_integer_types_give_the_same_result(cat):
     assert np.array_equal(UV_c, UV_f) and s_c["iterations"] == s_f["iterations"]
 
 
+def test_byte_swapped_and_unaligned_arrays_read_their_values(cat):
+    V, F = cat
+    UV, s = dd_opt.uv(V, F, method="pn", records=False)
+    swapped = V.astype(V.dtype.newbyteorder(">"))
+    raw = np.frombuffer(b"\0" + V.tobytes(), dtype=np.float64, offset=1).reshape(V.shape)  # unaligned view
+    assert not raw.flags.aligned
+    for other_V, other_F in ((swapped, F.astype(">i8")), (raw, F)):
+        other_UV, other_s = dd_opt.uv(other_V, other_F, method="pn", records=False)
+        assert np.array_equal(UV, other_UV) and other_s["iterations"] == s["iterations"]
+
+
 def test_nan_and_infinite_coordinates_are_named_with_their_position(cat):
     V, F = cat
     bad = V.copy()

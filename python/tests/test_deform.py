@@ -61,7 +61,7 @@ def test_deform_callback_receives_increment_and_flips_and_can_stop():
     X, s = dd_opt.deform(V, F, np.concatenate([fixed, handles]),
                          np.vstack([V[fixed], V[handles] + [0.3, 0.0]]), method="pn", callback=watch)
     assert seen == [(1, 0)]
-    assert s["termination"] == "user_abort" or not s["converged"]
+    assert s["termination"] == "user_abort" and not s["converged"]
 
 
 def test_deform_errors_name_the_cause():

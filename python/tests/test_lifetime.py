@@ -96,8 +96,12 @@ def test_the_gil_is_released_during_a_solve():
 def test_ctrl_c_in_a_callback_raises_after_the_solve():
     objective, start = large_membrane()
     timer = threading.Timer(0.3, _thread.interrupt_main)
+    began = time.monotonic()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
         dd_opt.solve(objective, start, "lbfgs", gradient_tolerance=1e-14, max_iterations=200000,
                      callback=lambda r: time.sleep(0.01))
+    assert time.monotonic() - began < 5.0
     timer.join()
+    x, s = dd_opt.solve(objective, start, "lbfgs", max_iterations=2)
+    assert s["iterations"] == 2

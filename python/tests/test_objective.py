@@ -96,6 +96,12 @@ def test_options_a_method_does_not_use_are_refused_by_name():
         dd_opt.solve(objective, start, "newton")
     with pytest.raises(TypeError):
         dd_opt.solve(objective, start, "pn", tolerance=1e-3)
+    with pytest.raises(ValueError, match='history: method "pn" does not use it'):
+        dd_opt.solve(objective, start, "pn", history=5)  # PN's default: refused all the same
+    with pytest.raises(ValueError, match='overlap_layers: method "lbfgs" does not use it'):
+        dd_opt.solve(objective, start, "lbfgs", overlap_layers=0)
+    with pytest.raises(ValueError, match="subdomains must be >= 1"):
+        dd_opt.solve(objective, start, "dot", subdomains=0)
     x, s = dd_opt.solve(objective, start, "lbfgs", history=3)
     assert s["options"]["history"] == 3
 
@@ -123,6 +129,41 @@ def test_callback_stops_the_solve():
     assert s["termination"] == "user_abort" and s["iterations"] == 2
 
 
+def test_values_at_rest_are_the_models_rest_energies_times_the_area():
+    V, F = grid(5)
+    for model, rest_density in (("symmetric-dirichlet", 4.0), ("mips", 2.0), ("neo-hookean", 0.0), ("arap", 0.0)):
+        objective = dd_opt.Objective(len(V), 2)
+        objective.add_simplices(V, F, model=model, weight=3.0)
+        assert objective.value(V) == pytest.approx(3.0 * rest_density, abs=1e-12), model
+    springs = dd_opt.Objective(3, 3)
+    springs.add_springs(np.array([[0, 1], [1, 2]]), np.array([2.0, 4.0]), np.array([1.0, 1.0]), weight=0.5)
+    springs.add_nodal_quadratic(np.array([1.0, 0.0, 2.0]), np.zeros((3, 3)))
+    x = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 0.0], [3.0, 0.5, 0.0]])
+    # ½·0.5·2·(3 − 1)² + ½·0.5·4·(0.5 − 1)² + ½·(0 + 0 + 2·(9 + 0.25))
+    assert springs.value(x) == pytest.approx(2.0 + 0.25 + 9.25, rel=1e-15)
+
+
+def test_a_callback_may_evaluate_the_objective_it_watches():
+    objective, start = membrane()
+    seen = []
+    x, s = dd_opt.solve(objective, start, "lbfgs", max_iterations=3,
+                        callback=lambda r: seen.append(objective.value(start)))
+    assert len(seen) == 3 and all(v == objective.value(start) for v in seen)
+
+
+def test_a_refused_add_adds_nothing():
+    V, F = grid(3)
+    objective = dd_opt.Objective(len(V), 2)
+    bad = F.copy()
+    bad[-1] = bad[-1][::-1]  # only the last triangle inverted
+    with pytest.raises(ValueError, match=r"elements\[7\] is not positively oriented"):
+        objective.add_simplices(V, bad)
+    assert objective.num_simplices == 0
+    with pytest.raises(ValueError, match=r"stiffness\[1\] must be >= 0"):
+        objective.add_springs(np.array([[0, 1], [1, 2]]), np.array([1.0, -1.0]), np.ones(2))
+    assert objective.num_springs == 0
+
+
 def test_bad_pieces_are_named():
     V, F = grid(3)
     objective = dd_opt.Objective(len(V), 2)
@@ -130,6 +171,12 @@ def test_bad_pieces_are_named():
         objective.add_simplices(V, F, model="rubber")
     with pytest.raises(ValueError, match="mu"):
         objective.add_simplices(V, F, model="neo-hookean", mu=-1.0)
+    with pytest.raises(ValueError, match="arap takes no parameter mu"):
+        objective.add_simplices(V, F, model="arap", mu=1.0)
+    with pytest.raises(ValueError, match="neo-hookean takes no parameter s"):
+        objective.add_simplices(V, F, model="neo-hookean", s=2.0)
+    with pytest.raises(ValueError, match="conformal is a model of triangles"):
+        dd_opt.Objective(4, 3).add_simplices(np.eye(4, 3), np.array([[0, 1, 2, 3]]), model="conformal")
     with pytest.raises(ValueError, match=r"elements\[0\] is not positively oriented"):
         objective.add_simplices(V, F[:, ::-1].copy())
     with pytest.raises(ValueError, match=r"rest must have shape \(9, 2\)"):

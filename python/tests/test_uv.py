@@ -30,6 +30,10 @@ def test_uv_equals_the_command_line_tool_bit_for_bit(cat, tmp_path):
                     "--method", "dot", "--threads", "2", "--quiet", "--no-pictures"], check=True,
                    stdout=subprocess.DEVNULL)
     cli_summary = json.loads((tmp_path / "summary.json").read_text())
+    # The OBJ's vt lines hold the shortest round-trip form of each double.
+    cli_uv = np.array([[float(v) for v in line.split()[1:]] for line in (tmp_path / "cat.obj").read_text().splitlines()
+                       if line.startswith("vt ")])
+    assert np.array_equal(UV, cli_uv)
     assert s["iterations"] == cli_summary["iterations"]
     # nlohmann::json writes doubles in their shortest round-trip form: equal text, equal bits.
     assert s["energy"] == cli_summary["energy"]
@@ -74,8 +78,8 @@ def test_uv_refuses_unknown_names_and_impossible_options_with_their_messages(cat
         dd_opt.uv(V, F, coarse_space="cubic")
 
 
-def test_uv_rejects_a_surface_that_is_not_a_disk(cat):
-    V, F = cat
-    closed = np.vstack([F, F[:, ::-1]])  # every edge shared by 2+ faces: no boundary
-    with pytest.raises(ValueError):
-        dd_opt.uv(V, closed)
+def test_uv_rejects_a_closed_surface_as_not_a_disk():
+    V = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])  # a tetrahedron's surface
+    with pytest.raises(dd_opt.TopologyError, match="boundary"):
+        dd_opt.uv(V, F)
