@@ -83,16 +83,21 @@ void for_each_entry(const py::array& a, F&& f) {
   }
 }
 
-Eigen::MatrixXd real_entries(const py::array& a, const std::string& name) {
-  const py::ssize_t rows = a.shape(0), cols = a.ndim() == 2 ? a.shape(1) : 1;
-  Eigen::MatrixXd out(rows, cols);
+/// Every entry of a float64 array, checked finite, stored by `store(i, j, value)`.
+template <class Store>
+void real_entries(const py::array& a, const std::string& name, Store&& store) {
   for_each_entry<double>(a, [&](py::ssize_t i, py::ssize_t j, double v) {
     if (!std::isfinite(v))
       throw py::value_error(name + " must be finite, got " + std::to_string(v) + " at " +
                             (a.ndim() == 2 ? "[" + std::to_string(i) + ", " + std::to_string(j) + "]"
                                            : "[" + std::to_string(i) + "]"));
-    out(i, j) = v;
+    store(i, j, v);
   });
+}
+
+Eigen::MatrixXd real_entries(const py::array& a, const std::string& name) {
+  Eigen::MatrixXd out(a.shape(0), a.ndim() == 2 ? a.shape(1) : 1);
+  real_entries(a, name, [&](py::ssize_t i, py::ssize_t j, double v) { out(i, j) = v; });
   return out;
 }
 
@@ -112,6 +117,14 @@ void index_entries(const py::array& a, const std::string& name, Index bound, Sto
 
 Eigen::MatrixXd real_matrix(py::handle array, const std::string& name, Eigen::Index rows, Eigen::Index cols) {
   return real_entries(checked(array, name, true, 2, rows, cols), name);
+}
+
+Vector node_vector(py::handle array, const std::string& name, Eigen::Index rows, Eigen::Index cols) {
+  const py::array a = checked(array, name, true, 2, rows, cols);
+  Vector out(a.shape(0) * a.shape(1));
+  const py::ssize_t width = a.shape(1);
+  real_entries(a, name, [&](py::ssize_t i, py::ssize_t j, double v) { out[i * width + j] = v; });
+  return out;
 }
 
 Eigen::VectorXd real_vector(py::handle array, const std::string& name, Eigen::Index size) {
@@ -202,12 +215,6 @@ py::dict summary_dict(const nlohmann::json& summary) {
       out[py::str(k)] = to_python(v);
   }
   return out;
-}
-
-Vector flatten(const Eigen::MatrixXd& nodes) {
-  Vector x(nodes.size());
-  for (Eigen::Index v = 0; v < nodes.rows(); ++v) x.segment(v * nodes.cols(), nodes.cols()) = nodes.row(v).transpose();
-  return x;
 }
 
 Eigen::MatrixXd unflatten(const Vector& x, int d) {

@@ -22,6 +22,9 @@ namespace py = pybind11;
 /// @throws py::type_error (not an array, another dtype), py::value_error (shape, contiguity,
 ///         a NaN or infinite entry), each naming `name`.
 Eigen::MatrixXd real_matrix(py::handle array, const std::string& name, Eigen::Index rows, Eigen::Index cols);
+/// The same array of shape (rows, cols) copied once into a node-major vector (entry (i, j) at
+/// i·cols + j): positions as the solvers hold them.
+Vector node_vector(py::handle array, const std::string& name, Eigen::Index rows, Eigen::Index cols);
 /// A float64 array of shape (size,) (`size` < 0: any) with finite entries.
 Eigen::VectorXd real_vector(py::handle array, const std::string& name, Eigen::Index size);
 /// An integer array of shape (rows, cols) (`rows` < 0: any) whose entries lie in [0, bound).
@@ -36,8 +39,7 @@ py::object to_python(const nlohmann::json& value);
 /// one NumPy array per key (nested objects: a dict of arrays).
 py::dict summary_dict(const nlohmann::json& summary);
 
-/// Node-major vector of an n × d matrix, and back.
-Vector flatten(const Eigen::MatrixXd& nodes);
+/// The n × d matrix of a node-major vector.
 Eigen::MatrixXd unflatten(const Vector& x, int d);
 
 }  // namespace dd_opt::python

@@ -352,13 +352,13 @@ class PyObjective {
       throw py::value_error("the objective already holds a nodal quadratic term (one per objective: sum the weights "
                             "and weight-average the targets)");
     const Eigen::VectorXd w = real_vector(weights, "weights", pieces_.num_nodes);
-    const Eigen::MatrixXd t = real_matrix(targets, "targets", pieces_.num_nodes, pieces_.dim);
+    Vector t = node_vector(targets, "targets", pieces_.num_nodes, pieces_.dim);
     check_weight(weight);
     for (Eigen::Index i = 0; i < w.size(); ++i)
       if (!(w[i] >= 0.0)) throw py::value_error("weights[" + std::to_string(i) + "] must be >= 0");
     pieces_.nodal_weights.assign(w.data(), w.data() + w.size());
     for (double& v : pieces_.nodal_weights) v *= weight;
-    pieces_.nodal_targets = flatten(t);
+    pieces_.nodal_targets = std::move(t);
     typed_.reset();
   }
 
@@ -422,7 +422,7 @@ class PyObjective {
   static void check_weight(double w) {
     if (!(w >= 0.0) || !std::isfinite(w)) throw py::value_error("weight must be finite and >= 0, got " + std::to_string(w));
   }
-  Vector point(py::handle x) const { return flatten(real_matrix(x, "x", pieces_.num_nodes, pieces_.dim)); }
+  Vector point(py::handle x) const { return node_vector(x, "x", pieces_.num_nodes, pieces_.dim); }
   std::shared_ptr<TypedObjective> typed() {
     if (!typed_) typed_ = pieces_.dim == 2 ? build<2>(pieces_) : build<3>(pieces_);
     return typed_;
