@@ -58,14 +58,15 @@ def large_membrane():
     return objective, start
 
 
-def test_ctrl_c_interrupts_a_solve_and_the_objective_stays_usable():
+@pytest.mark.parametrize("callback", [None, lambda record: time.sleep(0.01)], ids=["no callback", "a callback"])
+def test_ctrl_c_interrupts_a_solve_and_the_objective_stays_usable(callback):
     objective, start = large_membrane()
     timer = threading.Timer(0.5, _thread.interrupt_main)
     began = time.monotonic()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
         # Plain L-BFGS on 29K DOFs with a tiny tolerance: far more than 0.5 s of iterations.
-        dd_opt.solve(objective, start, "lbfgs", gradient_tolerance=1e-14, max_iterations=200000)
+        dd_opt.solve(objective, start, "lbfgs", gradient_tolerance=1e-14, max_iterations=200000, callback=callback)
     # The solve stops within an iteration of the signal (without the check it runs ~40 s here).
     assert time.monotonic() - began < 5.0
     timer.join()
@@ -91,17 +92,3 @@ def test_the_gil_is_released_during_a_solve():
     # With the GIL held through the solve the thread would run only while the solver waits for
     # it between iterations.
     assert count[0] > 1000000
-
-
-def test_ctrl_c_in_a_callback_raises_after_the_solve():
-    objective, start = large_membrane()
-    timer = threading.Timer(0.3, _thread.interrupt_main)
-    began = time.monotonic()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        dd_opt.solve(objective, start, "lbfgs", gradient_tolerance=1e-14, max_iterations=200000,
-                     callback=lambda r: time.sleep(0.01))
-    assert time.monotonic() - began < 5.0
-    timer.join()
-    x, s = dd_opt.solve(objective, start, "lbfgs", max_iterations=2)
-    assert s["iterations"] == 2
