@@ -217,28 +217,44 @@ class PySimulation {
     Eigen::MatrixXi elements;
     elastodynamics::load_scene_mesh(scene_, rest, elements);
     simulation_ = elastodynamics::Simulation::create(scene_, std::move(rest), std::move(elements));
+    // One forwarding callback for the simulation's life (setting one rebuilds the method): it
+    // runs the hook of the step in progress.
+    simulation_->set_iteration_callback([this](const IterationRecord& r, const Vector&) {
+      return hook_ && !(*hook_)([&] { return to_json(r); }) ? CallbackResult::kAbort : CallbackResult::kContinue;
+    });
   }
 
-  py::dict step() {
+  py::dict step(py::object callback) {
     const auto limit = thread_limit(threads_);
+    IterationHook hook(std::move(callback));
     elastodynamics::FrameRecord record;
     {
       py::gil_scoped_release unlocked;
       const std::lock_guard lock(in_use_);
-      record = simulation_->step();
+      hook_ = &hook;
+      try {
+        record = simulation_->step();
+      } catch (...) {
+        hook_ = nullptr;
+        throw;
+      }
+      hook_ = nullptr;
     }
+    hook.raise_pending();
     return py::reinterpret_borrow<py::dict>(to_python(elastodynamics::to_json(record)));
   }
 
-  /// Steps `frames` times (default: the scene's frame count less the frames done). A signal
-  /// (Ctrl-C) is raised between frames, so the state is always that of a finished frame.
-  py::list run(std::optional<int> frames) {
+  /// Steps `frames` times (default: the scene's frame count less the frames done), or until a
+  /// frame's solve was stopped by the callback.
+  py::list run(std::optional<int> frames, py::object callback) {
     const int count = frames.value_or(std::max(0, scene_.time.frames - frame()));
     if (count < 0) throw py::value_error("frames must be >= 0, got " + std::to_string(count));
     py::list out;
     for (int k = 0; k < count; ++k) {
-      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-      out.append(step());
+      py::dict record = step(callback);
+      const bool stopped = record["termination"].cast<std::string>() == "user_abort";
+      out.append(std::move(record));
+      if (stopped) break;
     }
     return out;
   }
@@ -282,6 +298,7 @@ class PySimulation {
   std::unique_ptr<elastodynamics::Simulation> simulation_;
   int threads_ = 0;
   mutable std::mutex in_use_;
+  IterationHook* hook_ = nullptr;  ///< the hook of the step in progress (under in_use_)
 };
 
 // ---- Composed objectives -----------------------------------------------------------------------
@@ -523,13 +540,16 @@ False stops.)");
 scene is a dict of the JSON scene format, the path of a JSON scene, or the path of an original DOT
 script (meshes looked up in mesh_dir, by default the script's folder). method overrides the
 scene's solver method; threads > 0 limits TBB's threads (for the whole process) during each step.
-The steps take no callback, and Ctrl-C stops run() between frames, not inside one.)")
+step() and run() take callback(record), called after every iteration of each frame's solve;
+returning False ends that frame's solve (its record says "user_abort") and run() after it.
+Ctrl-C ends the frame's solve the same way and raises KeyboardInterrupt.)")
       .def(py::init<py::object, std::optional<fs::path>, std::optional<std::string>, int>(), "scene"_a,
            py::kw_only(), "mesh_dir"_a = py::none(), "method"_a = py::none(), "threads"_a = 0)
-      .def("step", &PySimulation::step, "Advances one frame; returns its record (iterations, converged, time_s, ...).")
-      .def("run", &PySimulation::run, "frames"_a = py::none(),
-           "Advances `frames` frames (default: the rest of the scene's); returns their records. Ctrl-C stops between "
-           "frames.")
+      .def("step", &PySimulation::step, py::kw_only(), "callback"_a = py::none(),
+           "Advances one frame; returns its record (iterations, converged, time_s, ...).")
+      .def("run", &PySimulation::run, "frames"_a = py::none(), py::kw_only(), "callback"_a = py::none(),
+           "Advances `frames` frames (default: the rest of the scene's), or until the callback stops a frame's "
+           "solve; returns their records.")
       .def_property_readonly("positions", &PySimulation::positions, "Current positions, (n, d).")
       .def_property_readonly("velocities", &PySimulation::velocities, "Current velocities, (n, d).")
       .def_property_readonly("elements", &PySimulation::elements, "The elements, (m, d + 1).")

@@ -1,6 +1,9 @@
 """dd_opt.Simulation: a JSON-scene dict, an original DOT script, checkpoint and resume."""
+import _thread
 import json
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -69,6 +72,28 @@ def test_an_original_dot_script_runs_with_its_mesh_directory():
     sim = dd_opt.Simulation(script, mesh_dir=SHARED_DATA / "tet")
     r = sim.step()
     assert r["converged"] and sim.dimension == 3 and sim.method == "dot"
+
+
+def test_the_callback_sees_every_iteration_and_false_ends_the_frame_and_the_run():
+    sim = dd_opt.Simulation(GRID_SCENE)
+    seen = []
+    record = sim.step(callback=lambda r: seen.append(r["iteration"]))
+    assert seen == list(range(1, record["iterations"] + 1)) and record["converged"]
+    records = sim.run(4, callback=lambda r: r["iteration"] < 2)
+    assert len(records) == 1 and records[0]["termination"] == "user_abort" and records[0]["iterations"] == 2
+    assert sim.frame == 2
+    assert sim.step()["converged"]
+
+
+def test_ctrl_c_ends_a_run_with_keyboard_interrupt():
+    sim = dd_opt.Simulation(dict(GRID_SCENE, time={"dt": 0.025, "frames": 1000}))
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    began = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        sim.run(callback=lambda r: time.sleep(0.005))
+    timer.join()
+    assert time.monotonic() - began < 5.0 and 0 < sim.frame < 1000
 
 
 def test_scene_errors_name_the_field():

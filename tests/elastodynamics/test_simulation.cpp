@@ -81,6 +81,35 @@ TEST_CASE("2D grid scenes converge to the CN target every frame with DOT and wit
   }
 }
 
+TEST_CASE("the iteration callback sees every iteration, changes no bit, and its abort ends a frame's solve") {
+  for (const std::string method : {"dot", "pn", "admm-pd"}) {
+    CAPTURE(method);
+    auto plain = test_support::make_simulation(test_support::grid_scene("stretch", method));
+    auto watched = test_support::make_simulation(test_support::grid_scene("stretch", method));
+    int calls = 0;
+    watched->set_iteration_callback([&](const dd_opt::IterationRecord& r, const dd_opt::Vector&) {
+      CHECK(r.iteration == ++calls);
+      return dd_opt::CallbackResult::kContinue;
+    });
+    for (int k = 0; k < 3; ++k) {
+      calls = 0;
+      const FrameRecord a = plain->step(), b = watched->step();
+      CHECK(calls == b.iterations);
+      CHECK(a.iterations == b.iterations);
+      CHECK((plain->positions().array() == watched->positions().array()).all());
+    }
+    watched->set_iteration_callback([](const dd_opt::IterationRecord& r, const dd_opt::Vector&) {
+      return r.iteration < 1 ? dd_opt::CallbackResult::kContinue : dd_opt::CallbackResult::kAbort;
+    });
+    const FrameRecord aborted = watched->step();
+    CHECK(aborted.termination == "user_abort");
+    CHECK(aborted.iterations == 1);
+    CHECK(watched->frame() == 4);
+    watched->set_iteration_callback({});
+    CHECK(watched->step().converged);
+  }
+}
+
 TEST_CASE("2D grid: DOT, PN and L-BFGS-H give the same bits with 1 and with 2 threads") {
   // A grid large enough that every colour of the assembly and DOT's subdomains split over threads.
   for (const std::string method : {"dot", "pn", "lbfgs-h"}) {

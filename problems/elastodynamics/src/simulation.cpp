@@ -148,6 +148,11 @@ class SimulationImpl final : public Simulation {
   const Eigen::MatrixXi& elements() const override { return elements_; }
   const Eigen::VectorXd& velocities() const override { return v_; }
   const SolverSummary& last_summary() const override { return summary_; }
+  void set_iteration_callback(IterationCallback callback) override {
+    const bool had = static_cast<bool>(callback_);
+    callback_ = std::move(callback);
+    if (had != static_cast<bool>(callback_)) build_method();  // the method's options record whether one is set
+  }
   Index num_fixed_nodes() const override { return static_cast<Index>(script_.fixed_nodes().size()); }
 
   std::vector<int> element_subdomains() const override {
@@ -352,6 +357,8 @@ class SimulationImpl final : public Simulation {
     context.options = registry.default_options(scene_.solver.method);
     if (registry.uses(scene_.solver.method, "options.history")) context.options.history = scene_.solver.history;
     context.options.keep_records = true;
+    if (callback_)
+      context.options.callback = [this](const IterationRecord& r, const Vector& x) { return callback_(r, x); };
     method_ = registry.create(scene_.solver.method, context);
   }
 
@@ -367,6 +374,7 @@ class SimulationImpl final : public Simulation {
   Eigen::VectorXd x_, v_, dx_elastic_;
   CharacteristicNormInputs cn_inputs_;
   std::unique_ptr<Method<Objective>> method_;
+  IterationCallback callback_;
   SolverSummary summary_;
   int frame_ = 0;
 };

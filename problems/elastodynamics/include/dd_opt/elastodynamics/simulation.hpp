@@ -15,6 +15,7 @@
 
 #include "dd_opt/elastodynamics/animation.hpp"
 #include "dd_opt/elastodynamics/scene.hpp"
+#include "dd_opt/solvers/solve_book.hpp"
 #include "dd_opt/solvers/summary.hpp"
 
 #include <Eigen/Core>
@@ -54,6 +55,13 @@ class Simulation {
 
   /// Advances one time step.
   virtual FrameRecord step() = 0;
+
+  /// Called after every iteration of every following step's solve with the iteration's record
+  /// and the current positions (node-major); `CallbackResult::kAbort` ends that step's solve
+  /// there (the step still finishes: its record says user_abort). Empty: none. Setting the
+  /// first callback or removing the last rebuilds the method (its factorizations); replacing
+  /// one by another does not.
+  virtual void set_iteration_callback(IterationCallback callback) = 0;
 
   /// Frames computed so far (0 before the first step).
   virtual int frame() const = 0;
