@@ -379,9 +379,13 @@ class PyObjective {
     typed_.reset();
   }
 
-  void fix(py::handle nodes) {
-    for (const Index v : index_vector(nodes, "nodes", -1, pieces_.num_nodes))
-      for (int c = 0; c < pieces_.dim; ++c) pieces_.fixed_dofs[static_cast<std::size_t>(v * pieces_.dim + c)] = 1;
+  void fix(py::handle nodes, py::handle coordinates) {
+    const std::vector<Index> fixed_nodes = index_vector(nodes, "nodes", -1, pieces_.num_nodes);
+    std::vector<Index> axes(static_cast<std::size_t>(pieces_.dim));
+    for (int c = 0; c < pieces_.dim; ++c) axes[static_cast<std::size_t>(c)] = c;
+    if (!coordinates.is_none()) axes = index_vector(coordinates, "coordinates", -1, pieces_.dim);
+    for (const Index v : fixed_nodes)
+      for (const Index c : axes) pieces_.fixed_dofs[static_cast<std::size_t>(v) * pieces_.dim + c] = 1;
     typed_.reset();
   }
 
@@ -583,7 +587,9 @@ exponent scale; a parameter the model does not take is refused.)")
       .def("add_nodal_quadratic", &PyObjective::add_nodal_quadratic, "weights"_a, "targets"_a, py::kw_only(),
            "weight"_a = 1.0,
            "Adds 1/2 weight sum_i m_i |x_i - t_i|^2: weights m (num_nodes,), targets t (num_nodes, dim). One per objective.")
-      .def("fix", &PyObjective::fix, "nodes"_a, "Fixes every coordinate of the given nodes (their start values stay).")
+      .def("fix", &PyObjective::fix, "nodes"_a, "coordinates"_a = py::none(),
+           "Fixes the given coordinates (default: all; e.g. [1] for y) of the given nodes: those DOFs keep their "
+           "start values.")
       .def("value", &PyObjective::value, "x"_a, "E(x).")
       .def("value_gradient", &PyObjective::value_gradient, "x"_a,
            "(E(x), gradient (num_nodes, dim)), fixed coordinates' entries zero.")

@@ -79,6 +79,24 @@ def test_fixed_nodes_never_move_and_the_start_is_not_modified():
     assert s["options"]["stopping"]["gradient_tolerance"] == 1e-8
 
 
+def test_fixed_coordinates_keep_their_values_and_the_others_move():
+    V, F = grid(6)
+    objective = dd_opt.Objective(len(V), 2)
+    objective.add_simplices(V, F, model="neo-hookean", mu=1.0, lambda_=4.0)
+    bottom, top = np.flatnonzero(V[:, 1] == 0.0), np.flatnonzero(V[:, 1] == 1.0)
+    objective.fix(bottom)
+    objective.fix(top, coordinates=np.array([1]))  # the top edge slides along x at height 1.3
+    start = V.copy()
+    start[:, 1] *= 1.0 + 0.3 * start[:, 1]
+    start[top, 0] += 0.2                            # sheared: it slides back
+    x, s = dd_opt.solve(objective, start, "pn", gradient_tolerance=1e-10)
+    assert s["converged"]
+    assert np.array_equal(x[bottom], start[bottom]) and np.array_equal(x[top, 1], start[top, 1])
+    assert np.abs(x[top, 0] - start[top, 0]).min() > 1e-3
+    with pytest.raises(ValueError, match=r"coordinates\[0\] = 2 is outside \[0, 2\)"):
+        objective.fix(top, coordinates=np.array([2]))
+
+
 def test_results_are_deterministic_and_equal_across_thread_counts():
     objective, start = membrane()
     x1, s1 = dd_opt.solve(objective, start, "dot", threads=1)
