@@ -14,6 +14,7 @@ packages=(
   doctest-dev nlohmann-json3-dev libcli11-dev libfmt-dev libopenblas-dev libpng-dev
   clang-14 libclang-rt-14-dev
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  libspectra-dev
 )
 
 say() { echo "install-deps: $*" >&2; }

@@ -45,6 +45,8 @@ struct DeformArgs {
   int threads = 0;
   int subdomains = 4;
   double mu = 1.0, lambda = 1.0;
+  std::string bcqn_cure = "on";
+  std::string bcqn_blend = "adaptive";
   bool quiet = false;
   bool no_picture = false;
 };
@@ -117,6 +119,8 @@ int run_deform(const DeformArgs& a) {
   options.max_iterations = a.max_iterations;
   options.subdomains = a.subdomains;
   options.mu = a.mu;
+  options.bcqn_cure = parse_bcqn_cure(a.bcqn_cure);
+  options.bcqn_blend = parse_bcqn_blend(a.bcqn_blend);
   options.lambda = a.lambda;
   {
     const auto names = deform::method_names();
@@ -218,6 +222,7 @@ void add_deform_command(CLI::App& app) {
   cmd->add_option("--subdomains", args.subdomains, "subdomains of dot, lbfgs-jh, gsdd")->check(CLI::PositiveNumber);
   cmd->add_option("--mu", args.mu, "neo-Hookean mu")->default_val(1.0);
   cmd->add_option("--lambda", args.lambda, "neo-Hookean lambda")->default_val(1.0);
+  add_bcqn_options(*cmd, args.bcqn_cure, args.bcqn_blend);
   cmd->add_flag("--quiet", args.quiet, "no progress output");
   cmd->add_flag("--no-picture", args.no_picture, "do not render deform.png");
   cmd->final_callback([] {

@@ -41,6 +41,8 @@ struct UvArgs {
   int refresh_interval = 20;
   double refresh_drop = 0.05;
   std::string merge = "symmetric";
+  std::string bcqn_cure = "on";
+  std::string bcqn_blend = "adaptive";
   bool quiet = false;
   bool no_pictures = false;
   bool no_records = false;
@@ -66,6 +68,8 @@ int run_uv(const UvArgs& a) {
   if (a.merge != "symmetric" && a.merge != "average")
     throw std::invalid_argument("--merge must be symmetric or average, got \"" + a.merge + "\"");
   o.symmetric_merge = a.merge == "symmetric";
+  o.bcqn_cure = parse_bcqn_cure(a.bcqn_cure);
+  o.bcqn_blend = parse_bcqn_blend(a.bcqn_blend);
   if (a.init == "uniform" || a.init == "tutte")
     o.initial = uv::InitialWeights::kUniform;
   else if (a.init != "cotan")
@@ -177,6 +181,7 @@ void add_uv_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.99));
   cmd->add_option("--merge", args.merge,
                   "dot / lbfgs-jh / gsdd: merge of overlapping subdomain solutions, symmetric (default) or average");
+  add_bcqn_options(*cmd, args.bcqn_cure, args.bcqn_blend);
   cmd->add_flag("--quiet", args.quiet, "no progress output on stderr");
   cmd->add_flag("--no-pictures", args.no_pictures, "do not render OUT_layout.png / OUT_checker.png");
   cmd->add_flag("--no-records", args.no_records, "leave the per-iteration records out of summary.json");

@@ -42,6 +42,8 @@ def uv(
     overlap_layers: int = -1,
     coarse_space: str = "affine",
     hessian: str = "projected",
+    bcqn_cure: bool = True,
+    bcqn_blend: str = "adaptive",
     records: bool = True,
     threads: int = 0,
     callback: _Callback = None,
@@ -62,6 +64,8 @@ def deform(
     history: int = 5,
     mu: float = 1.0,
     lambda_: float = 1.0,
+    bcqn_cure: bool = True,
+    bcqn_blend: str = "adaptive",
     threads: int = 0,
     callback: _Callback = None,
 ) -> tuple[_Real, _Summary]: ...

@@ -103,10 +103,16 @@ void write_vtu(const fs::path& path, py::handle V, py::handle elements, py::hand
 
 // ---- UV ----------------------------------------------------------------------------------------
 
+BcqnBlend parse_blend(const std::string& name) {
+  if (auto b = bcqn_blend_from_string(name)) return *b;
+  throw py::value_error("bcqn_blend must be \"adaptive\", \"lbfgs\" or \"sobolev\", got \"" + name + "\"");
+}
+
 py::tuple uv_map(py::handle V, py::handle F, const std::string& energy, const std::string& method, double tolerance,
                  int max_iterations, int subdomains, int history, const std::string& initial, int refresh_interval,
                  double refresh_energy_drop, bool symmetric_merge, int overlap_layers, const std::string& coarse_space,
-                 const std::string& hessian, bool records, int threads, py::object callback) {
+                 const std::string& hessian, bool bcqn_cure, const std::string& bcqn_blend, bool records, int threads,
+                 py::object callback) {
   mesh::SurfaceMesh surface;
   surface.vertices = real_matrix(V, "V", -1, 3);
   surface.faces = index_matrix(F, "F", -1, 3, surface.vertices.rows());
@@ -128,6 +134,8 @@ py::tuple uv_map(py::handle V, py::handle F, const std::string& energy, const st
   if (hessian != "projected" && hessian != "secant")
     throw py::value_error("hessian must be \"projected\" or \"secant\", got \"" + hessian + "\"");
   o.hessian = hessian == "secant" ? uv::UvHessian::kSecant : uv::UvHessian::kProjected;
+  o.bcqn_cure = bcqn_cure;
+  o.bcqn_blend = parse_blend(bcqn_blend);
   IterationHook hook(std::move(callback));
   o.on_iteration = [&](const IterationRecord& r, const Eigen::MatrixXd&) { return hook([&] { return to_json(r); }); };
   const auto limit = thread_limit(threads);
@@ -146,7 +154,8 @@ py::tuple uv_map(py::handle V, py::handle F, const std::string& energy, const st
 py::tuple deform_mesh(py::handle V, py::handle elements, py::handle handles, py::handle targets,
                       const std::string& energy, const std::string& method, double tolerance,
                       double increment_tolerance, int max_iterations, int max_halvings, int subdomains, int history,
-                      double mu, double lambda, int threads, py::object callback) {
+                      double mu, double lambda, bool bcqn_cure, const std::string& bcqn_blend, int threads,
+                      py::object callback) {
   const Eigen::MatrixXd rest = real_matrix(V, "V", -1, -1);
   const int d = static_cast<int>(rest.cols());
   if (d != 2 && d != 3) throw py::value_error("V must have 2 or 3 columns, got " + std::to_string(d));
@@ -171,6 +180,8 @@ py::tuple deform_mesh(py::handle V, py::handle elements, py::handle handles, py:
   o.history = history;
   o.mu = mu;
   o.lambda = lambda;
+  o.bcqn_cure = bcqn_cure;
+  o.bcqn_blend = parse_blend(bcqn_blend);
   IterationHook hook(std::move(callback));
   o.on_iteration = [&](int increment, const IterationRecord& r, Index flipped) {
     return hook([&] {
@@ -508,7 +519,7 @@ cell_data map names to arrays of one row per point or cell (1D: scalars; 2 or 3 
         "refresh_interval"_a = uv_defaults.refresh_interval,
         "refresh_energy_drop"_a = uv_defaults.refresh_energy_drop, "symmetric_merge"_a = uv_defaults.symmetric_merge,
         "overlap_layers"_a = uv_defaults.overlap_layers, "coarse_space"_a = "affine", "hessian"_a = "projected",
-        "records"_a = true, "threads"_a = 0, "callback"_a = py::none(),
+        "bcqn_cure"_a = uv_defaults.bcqn_cure, "bcqn_blend"_a = to_string(uv_defaults.bcqn_blend), "records"_a = true, "threads"_a = 0, "callback"_a = py::none(),
         R"(UV parameterization of a disk-topology surface; returns (UV, summary).
 
 V (n, 3) float64 and F (m, 3) integer describe the surface. The distortion energy (one of
@@ -528,7 +539,8 @@ threads (for the whole process) while this call runs.)");
         "increment_tolerance"_a = deform_defaults.increment_tolerance,
         "max_iterations"_a = deform_defaults.max_iterations, "max_halvings"_a = deform_defaults.max_halvings,
         "subdomains"_a = deform_defaults.subdomains, "history"_a = deform_defaults.history, "mu"_a = deform_defaults.mu,
-        "lambda_"_a = deform_defaults.lambda, "threads"_a = 0, "callback"_a = py::none(),
+        "lambda_"_a = deform_defaults.lambda, "bcqn_cure"_a = deform_defaults.bcqn_cure,
+        "bcqn_blend"_a = to_string(deform_defaults.bcqn_blend), "threads"_a = 0, "callback"_a = py::none(),
         R"(Static deformation with handles; returns (X, summary).
 
 V (n, d) float64 is the rest shape (d = 2: triangles, elements (m, 3); d = 3: tets, (m, 4)), every

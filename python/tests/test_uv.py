@@ -23,6 +23,15 @@ def test_uv_converges_without_flips_to_the_symmetric_dirichlet_range(cat):
     assert np.all(np.diff(records["energy_normalized"]) <= 0.0)
 
 
+def test_uv_bcqn_and_its_ablation_converge_without_flips(cat):
+    V, F = cat
+    for blend in ("adaptive", "lbfgs"):
+        UV, s = dd_opt.uv(V, F, method="bcqn", bcqn_blend=blend, bcqn_cure=blend == "adaptive")
+        assert s["converged"] and s["max_flipped_any_iterate"] == 0
+        assert s["solver"]["options"]["bcqn"]["blend"] == blend
+        assert UV.shape == (V.shape[0], 2)
+
+
 def test_uv_equals_the_command_line_tool_bit_for_bit(cat, tmp_path):
     V, F = cat
     UV, s = dd_opt.uv(V, F, method="dot", threads=2)
@@ -76,6 +85,10 @@ def test_uv_refuses_unknown_names_and_impossible_options_with_their_messages(cat
         dd_opt.uv(V, F, tolerence=1e-3)
     with pytest.raises(ValueError, match="coarse"):
         dd_opt.uv(V, F, coarse_space="cubic")
+    with pytest.raises(ValueError, match="bcqn_blend"):
+        dd_opt.uv(V, F, method="bcqn", bcqn_blend="half")
+    with pytest.raises(ValueError, match='method "pn" does not use bcqn'):
+        dd_opt.uv(V, F, method="pn", bcqn_cure=False)
 
 
 def test_uv_rejects_a_closed_surface_as_not_a_disk():

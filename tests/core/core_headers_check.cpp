@@ -27,8 +27,11 @@
 #include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
 #include "dd_opt/linear/shifted_factorization.hpp"
 #include "dd_opt/linear/blas_threads.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/solvers/aqp.hpp"
+#include "dd_opt/solvers/bcqn.hpp"
+#include "dd_opt/solvers/bcqn_settings.hpp"
 #include "dd_opt/solvers/descent_loop.hpp"
 #include "dd_opt/solvers/gsdd.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
@@ -45,6 +48,9 @@
 #endif
 #if defined(NLOHMANN_JSON_VERSION_MAJOR) || defined(INCLUDE_NLOHMANN_JSON_HPP_) || defined(INCLUDE_NLOHMANN_JSON_FWD_HPP_)
 #error "a dd_opt::core header includes nlohmann/json"
+#endif
+#if defined(SPECTRA_SYM_EIGS_SOLVER_H)
+#error "a dd_opt::linear header includes Spectra"
 #endif
 #if defined(RTLD_DEFAULT)
 #error "a dd_opt::core / linear header includes <dlfcn.h>"

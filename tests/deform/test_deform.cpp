@@ -160,6 +160,10 @@ TEST_CASE("deform: bad handles, methods, energies and options are clear errors")
   o = {};
   o.tolerance = -1;
   CHECK_THROWS_WITH_AS(deform(V, F, h, o), doctest::Contains("tolerance"), DeformError);
+  o = {};
+  o.method = "pn";
+  o.bcqn_blend = dd_opt::BcqnBlend::kSobolev;  // BCQN's switches are refused for another method
+  CHECK_THROWS_WITH_AS(deform(V, F, h, o), doctest::Contains("method \"pn\" does not use bcqn"), std::invalid_argument);
   CHECK(!parse_energy("dirichlet"));
   CHECK(parse_energy("neo-hookean") == EnergyKind::kNeoHookean);
 }
@@ -264,12 +268,12 @@ TEST_CASE("increments: a handle rotation that inverts its neighbours when applie
 // agree to 5e-8 there: DOT 2536 iterations, PN 228) tells a wrong minimum from a loose stop.
 constexpr double kGeckoTolerance = 1e-5, kGeckoAgreement = 1e-6;
 
-TEST_CASE("gecko with its 60 constraints: DOT and PN converge with no flipped triangle at any iterate, and agree") {
+TEST_CASE("gecko with its 60 constraints: DOT, PN and BCQN converge with no flipped triangle at any iterate, and agree") {
   const auto mesh = dd_opt::mesh::read_planar_obj(kData + "/gecko.obj");
   const Handles h = read_handles(kData + "/gecko_constraints.txt", mesh.vertices.rows(), 2);
-  double energies[2];
+  double energies[3];
   int k = 0;
-  for (const std::string method : {"dot", "pn"}) {
+  for (const std::string method : {"dot", "bcqn", "pn"}) {
     CAPTURE(method);
     Index iterates = 0;
     DeformOptions o = checked_options(method, &iterates);
@@ -286,7 +290,8 @@ TEST_CASE("gecko with its 60 constraints: DOT and PN converge with no flipped tr
     CHECK(r.energy_per_measure > 4.0);  // SD's minimum is 4 per unit area, reached only by rigid maps
     energies[k++] = r.energy;
   }
-  CHECK(std::abs(energies[0] - energies[1]) <= kGeckoAgreement * energies[1]);
+  CHECK(std::abs(energies[0] - energies[2]) <= kGeckoAgreement * energies[2]);
+  CHECK(std::abs(energies[1] - energies[2]) <= kGeckoAgreement * energies[2]);
 }
 
 TEST_CASE("3D: box tet mesh is conforming and positively oriented") {

@@ -1,6 +1,7 @@
 # tests for problems/isotropic
 dd_opt_add_test(test_isotropic
   SOURCES test_signed_svd.cpp test_models.cpp test_properties.cpp test_max_step.cpp test_simplex_energy.cpp
+          test_bcqn.cpp
   LIBS dd_opt_isotropic)
 # Automatic simplex energies against the hand-written ones (Dual<9, true>): release preset only,
 # like tests/core's test_auto_energy (minutes of compilation with the sanitizers).

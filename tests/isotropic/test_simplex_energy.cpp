@@ -322,3 +322,73 @@ TEST_CASE("SimplexEnergy 2D mesh in ElementObjective (triangles, both orientatio
   INFO(report.message);
   CHECK(report.ok());
 }
+
+namespace {
+/// det F and its gradient from `domain_constraint` against F itself and central differences,
+/// at positive, inverted and flat F.
+template <int d>
+void check_domain_constraint() {
+  Rng rng(59);
+  const auto element = iso_test::OneElement<SymmetricDirichlet, d>::make(SymmetricDirichlet{}, rng);
+  using V = typename SimplexEnergy<SymmetricDirichlet, d>::ElementVector;
+  Vec<d> flat = Vec<d>::Constant(0.9);
+  flat[d - 1] = 0.0;
+  Vec<d> inverted = Vec<d>::Constant(1.1);
+  inverted[0] = -0.7;
+  for (const Mat<d>& F : {Mat<d>(rng.matrix<d>() + Mat<d>::Identity()), rng.with_singular_values<d>(flat),
+                          rng.with_singular_values<d>(inverted)}) {
+    INFO("F =\n" << F);
+    const V x = element.dofs(F);
+    V g;
+    const double c = element.energy.domain_constraint(0, x, &g);
+    CHECK(c == doctest::Approx(F.determinant()).epsilon(1e-12));
+    CHECK(element.energy.domain_constraint(0, x, nullptr) == c);
+    for (int i = 0; i < x.size(); ++i) {
+      const double h = 1e-6;
+      V xp = x, xm = x;
+      xp[i] += h;
+      xm[i] -= h;
+      const double fd = (element.energy.domain_constraint(0, xp, nullptr) - element.energy.domain_constraint(0, xm, nullptr)) / (2 * h);
+      CHECK(g[i] == doctest::Approx(fd).epsilon(1e-7).scale(1.0));
+    }
+  }
+}
+}  // namespace
+
+static_assert(dd_opt::HasDomainConstraint<SimplexEnergy<SymmetricDirichlet, 2>>);
+static_assert(!dd_opt::HasDomainConstraint<SimplexEnergy<Arap, 3>>);
+
+TEST_CASE("SimplexEnergy: the domain constraint of a barrier model is det F, with its exact gradient") {
+  check_domain_constraint<2>();
+  check_domain_constraint<3>();
+}
+
+TEST_CASE("ElementObjective::domain_constraints stacks every element's det F and gradient, zero at fixed DOFs") {
+  BoxMesh mesh(2, 1, 1);
+  Rng rng(61);
+  SimplexEnergy<SymmetricDirichlet, 3> sd(mesh.V, mesh.T, SymmetricDirichlet{});
+  const dd_opt::Index n = static_cast<dd_opt::Index>(mesh.V.rows());
+  dd_opt::ElementObjective objective(n, sd);
+  std::vector<std::uint8_t> fixed(static_cast<std::size_t>(3 * n), 0);
+  fixed[0] = fixed[4] = 1;
+  objective.set_fixed_dofs(fixed);
+  dd_opt::Vector x(3 * n);
+  for (dd_opt::Index v = 0; v < n; ++v) x.segment<3>(3 * v) = mesh.V.row(v).transpose() + 0.05 * Vec<3>(rng.uniform(), rng.uniform(), rng.uniform());
+  dd_opt::DomainConstraints c;
+  objective.domain_constraints(x, c);
+  REQUIRE(c.values.size() == sd.num_elements());
+  REQUIRE(c.jacobian_transpose.rows() == 3 * n);
+  REQUIRE(c.jacobian_transpose.cols() == sd.num_elements());
+  const Eigen::MatrixXd J = Eigen::MatrixXd(c.jacobian_transpose);
+  for (dd_opt::Index e = 0; e < sd.num_elements(); ++e) {
+    const auto local = dd_opt::gather_element(sd, e, x);
+    typename SimplexEnergy<SymmetricDirichlet, 3>::ElementVector g;
+    CHECK(c.values[e] == sd.domain_constraint(e, local, &g));
+    const auto nodes = sd.element_nodes(e);
+    dd_opt::Vector expected = dd_opt::Vector::Zero(3 * n);
+    for (int a = 0; a < 4; ++a)
+      for (int k = 0; k < 3; ++k)
+        if (!fixed[nodes[a] * 3 + k]) expected[nodes[a] * 3 + k] = g[3 * a + k];
+    CHECK((J.col(e) - expected).norm() == 0.0);
+  }
+}

@@ -186,6 +186,58 @@ class ElementObjective {
     return t;
   }
 
+  /// The domain constraints of every weighted term whose energy has them
+  /// (`HasDomainConstraint`), term by term and element by element, linearized at `x`. The
+  /// pattern of `out.jacobian_transpose` depends only on the terms, not on `x`.
+  void domain_constraints(const Vector& x, DomainConstraints& out) const {
+    check_size(x);
+    Index count = 0, entries = 0;
+    for_each_term([&](const auto& energy, const auto&, double w) {
+      using E = std::decay_t<decltype(energy)>;
+      if constexpr (HasDomainConstraint<E>)
+        if (w != 0.0) {
+          count += energy.num_elements();
+          entries += energy.num_elements() * E::kNodes * E::kDofsPerNode;
+        }
+    });
+    out.values.resize(count);
+    SparseMatrix& C = out.jacobian_transpose;
+    C.resize(num_dofs(), count);
+    C.resizeNonZeros(entries);
+    Index first = 0, offset = 0;
+    for_each_term([&](const auto& energy, const auto&, double w) {
+      using E = std::decay_t<decltype(energy)>;
+      if constexpr (HasDomainConstraint<E>) {
+        if (w == 0.0) return;
+        constexpr int K = E::kNodes * E::kDofsPerNode;
+        tbb::parallel_for(tbb::blocked_range<Index>(0, energy.num_elements(), detail::kReduceGrain),
+                          [&](const tbb::blocked_range<Index>& r) {
+                            ElementVector<E> g;
+                            std::array<std::pair<Index, double>, K> column;
+                            for (Index e = r.begin(); e < r.end(); ++e) {
+                              out.values[first + e] = energy.domain_constraint(e, gather_element(energy, e, x), &g);
+                              const auto nodes = energy.element_nodes(e);
+                              for (int a = 0; a < E::kNodes; ++a)
+                                for (int k = 0; k < E::kDofsPerNode; ++k) {
+                                  const Index dof = nodes[a] * E::kDofsPerNode + k;
+                                  column[a * E::kDofsPerNode + k] = {dof, fixed_[dof] ? 0.0 : g[a * E::kDofsPerNode + k]};
+                                }
+                              std::sort(column.begin(), column.end());
+                              const Index start = offset + e * K;
+                              C.outerIndexPtr()[first + e] = start;
+                              for (int j = 0; j < K; ++j) {
+                                C.innerIndexPtr()[start + j] = column[j].first;
+                                C.valuePtr()[start + j] = column[j].second;
+                              }
+                            }
+                          });
+        first += energy.num_elements();
+        offset += energy.num_elements() * K;
+      }
+    });
+    C.outerIndexPtr()[count] = entries;
+  }
+
   /// Whether every element of every weighted term is in its domain at `x` (the energies'
   /// `is_valid` where they have one, a finite element value otherwise).
   bool is_feasible(const Vector& x) const {

@@ -30,6 +30,7 @@
 /// | `double max_feasible_step(Index e, const LocalVector& x, const LocalVector& dx) const` | largest `t > 0` (may be `+inf`) such that `x + s dx` stays in the domain for all `s` in `[0, t)`; line searches clamp to the minimum over elements |
 /// | `bool is_valid(Index e, const LocalVector& x) const` | whether `x` is in the element's domain without evaluating it (default: `eval` is finite); used by `ElementObjective::is_feasible` |
 /// | `void exact_hessian(Index e, const LocalVector& x, LocalMatrix& H) const` | the unprojected Hessian, used by the finite-difference checker |
+/// | `double domain_constraint(Index e, const LocalVector& x, LocalVector* gradient) const` | a smooth function c_e of the element's DOFs that is positive exactly on its domain (det F for a barrier simplex), with its gradient into `*gradient` when not null; BCQN's cure linearizes it (solvers/bcqn.hpp) |
 
 #include "dd_opt/core/types.hpp"
 
@@ -66,6 +67,13 @@ template <class E>
 concept HasValidity = ElementEnergy<E> && requires(const E& energy, Index e, const ElementVector<E>& x) {
   { energy.is_valid(e, x) } -> std::convertible_to<bool>;
 };
+
+/// The energy's domain is {x : c_e(x) > 0} for a smooth c_e it can evaluate and differentiate.
+template <class E>
+concept HasDomainConstraint =
+    ElementEnergy<E> && requires(const E& energy, Index e, const ElementVector<E>& x, ElementVector<E>* g) {
+      { energy.domain_constraint(e, x, g) } -> std::convertible_to<double>;
+    };
 
 /// The energy exposes its exact (unprojected) Hessian, so finite differences can check it.
 template <class E>

@@ -131,6 +131,19 @@ class FixedMatrixInverse {
   }
   void update(const Vector&, const Vector&) {}
   std::string name() const { return "fixed-matrix"; }
+
+  /// The matrix (lower triangle, one coordinate) and the number of interleaved coordinates it
+  /// applies to.
+  const SparseMatrix& matrix() const { return matrix_; }
+  int components() const { return components_; }
+  /// r = A q, the matrix applied to each coordinate of q.
+  void multiply(const Vector& q, Vector& r) const {
+    r.resize(q.size());
+    const Eigen::Index n = matrix_.rows();
+    Eigen::Map<const Eigen::MatrixXd> Q(q.data(), components_, n);  // column i: node i's coordinates
+    Eigen::Map<Eigen::MatrixXd> R(r.data(), components_, n);
+    R.noalias() = Q * matrix_.template selfadjointView<Eigen::Lower>();  // (A Qᵀ)ᵀ, A symmetric
+  }
   const SparseMatrix* model_hessian() const { return nullptr; }
   int factorizations() const { return factorizations_; }
 

@@ -37,6 +37,21 @@ concept HasStepBound = requires(const P& p, const Vector& x) {
   { p.max_feasible_step(x, x) } -> std::convertible_to<double>;
 };
 
+/// The linearization of an objective's domain constraints at x: its feasible set near x is
+/// {x + p : values + jacobian_transposeᵀ p > 0} to first order. Column k of `jacobian_transpose`
+/// (num_dofs × num_constraints) is the gradient of constraint k, zero at fixed DOFs.
+struct DomainConstraints {
+  Vector values;
+  SparseMatrix jacobian_transpose;
+};
+
+/// The objective can linearize the smooth constraints c_k(x) > 0 that bound its domain (e.g.
+/// det F > 0 per element of a barrier energy).
+template <class P>
+concept HasDomainConstraints = requires(const P& p, const Vector& x, DomainConstraints& c) {
+  p.domain_constraints(x, c);
+};
+
 /// y = A x for a symmetric matrix of which only the lower triangle is stored.
 inline void symmetric_lower_multiply(const SparseMatrix& lower, const Vector& x, Vector& y) {
   y.noalias() = lower.template selfadjointView<Eigen::Lower>() * x;

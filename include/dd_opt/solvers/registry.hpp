@@ -19,6 +19,7 @@
 /// | `dot` | DOT: L-BFGS, overlapping domain-decomposed lagged Hessian |
 /// | `aqp` | AQP: proxy-preconditioned gradient descent with momentum (the constant matrix as proxy) |
 /// | `gsdd` | GSDD: Gauss–Seidel sweeps of subdomain-preconditioned gradient descent (DOT's decomposition and Hᵢ) |
+/// | `bcqn` | BCQN: L-BFGS on the constant matrix with blended secant pairs and cured directions |
 ///
 /// Problems may register their own methods on a registry (e.g. elastodynamics adds `admm-pd`,
 /// ADMM-PD of Overby et al. 2017, and `admm-dd`, consensus ADMM on DOT's decomposition, in
@@ -37,7 +38,7 @@
 ///     context.options.line_search.armijo = 1e-4;   // reaches the method, whatever it is
 ///
 /// A context field that a method does not use (PN's `options.history`, `coarse_basis` for any
-/// method but DOT, `condition_estimate` for any method but AQP, ...; the list of each method is
+/// method but DOT, `condition_estimate` for any method but AQP, `bcqn` for any method but BCQN, ...; the list of each method is
 /// in `with_defaults()`, queried by `uses(name, field)`) is refused by `create`, naming the
 /// field, its value and its default, when it differs from the method's default; a caller that
 /// sets a field for several methods asks `uses` first. The summary of every solve records the
@@ -45,6 +46,7 @@
 
 #include "dd_opt/initial_inverse/decomposed_inverse.hpp"
 #include "dd_opt/solvers/aqp.hpp"
+#include "dd_opt/solvers/bcqn.hpp"
 #include "dd_opt/solvers/gsdd.hpp"
 #include "dd_opt/initial_inverse/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
@@ -138,6 +140,9 @@ struct MethodContext {
   int constant_matrix_components = 1;
   /// AQP's condition-number estimate κ (momentum θ = (1 − √(1/κ)) / (1 + √(1/κ))).
   double condition_estimate = AqpOptions{}.condition_estimate;
+  /// BCQN's blend and cure (solvers/bcqn.hpp); its proxy is `constant_matrix`. The adaptive
+  /// blend (the default) needs `bcqn.blend_scale` from the problem (`bcqn_blend_scale`).
+  BcqnSettings bcqn;
 };
 
 namespace detail {
@@ -157,6 +162,7 @@ OptionRecord context_choices(const MethodContext<P>& c) {
   r.add("coarse_basis.rows", c.coarse_basis.rows());
   r.add("coarse_basis.cols", c.coarse_basis.cols());
   r.add("condition_estimate", c.condition_estimate);
+  r.add_group("bcqn", c.bcqn.record());
   return r;
 }
 
@@ -332,6 +338,31 @@ class AqpMethod final : public Method<P> {
 };
 
 template <SecondOrderObjective P>
+class BcqnMethod final : public Method<P> {
+ public:
+  BcqnMethod(const P& objective, FixedMatrixInverse proxy, BcqnOptions options)
+      : objective_(objective), proxy_(std::move(proxy)), options_(std::move(options)) {}
+  std::string name() const override { return "bcqn"; }
+  SolverSummary solve(Vector& x) override { return solve_bcqn(objective_, x, proxy_, options_, "bcqn"); }
+  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
+
+ private:
+  const P& objective_;
+  FixedMatrixInverse proxy_;
+  BcqnOptions options_;
+};
+
+/// The dimension BCQN's line search is chosen for: the objective's DOFs per node where it
+/// declares them (`P::kDofsPerNode`), else 3.
+template <class P>
+constexpr int bcqn_dimension() {
+  if constexpr (requires { P::kDofsPerNode; })
+    return P::kDofsPerNode;
+  else
+    return 3;
+}
+
+template <SecondOrderObjective P>
 const ElementIncidence& require_incidence(const MethodContext<P>& c, const char* method) {
   if (!c.incidence) throw std::invalid_argument(std::string("method \"") + method + "\" needs the element connectivity to decompose");
   return *c.incidence;
@@ -374,18 +405,19 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
   };
   r.add("pn", "projected Newton: Hessian assembled and factorized every iteration",
         [](const MethodContext<P>& c) { return std::make_unique<detail::NewtonMethod<P>>(c); }, {},
-        join(not_lbfgs, {"options.in_solve_refresh", "refresh", "overlap_layers", "coarse_basis", "condition_estimate"}));
+        join(not_lbfgs, {"options.in_solve_refresh", "refresh", "overlap_layers", "coarse_basis", "condition_estimate",
+                         "bcqn"}));
   r.add("lbfgs", "L-BFGS with a scaled-identity initial inverse Hessian", [](const MethodContext<P>& c) {
     return std::make_unique<detail::LbfgsMethod<P, ScaledIdentityInverse>>("lbfgs", *c.objective,
                                                                             ScaledIdentityInverse{}, c.options);
   }, {}, join(initial_step, {"options.in_solve_refresh", "linear_solver", "fallback", "refresh", "overlap_layers",
-                             "coarse_basis", "condition_estimate"}));
+                             "coarse_basis", "condition_estimate", "bcqn"}));
   r.add("lbfgs-h", "L-BFGS whose initial inverse Hessian is the lagged Hessian, factorized once per solve",
         [](const MethodContext<P>& c) {
           return std::make_unique<detail::LbfgsMethod<P, LaggedHessianInverse<P>>>(
               "lbfgs-h", *c.objective, LaggedHessianInverse<P>(c.refresh, c.linear_solver, c.fallback), c.options);
         },
-        {}, {"overlap_layers", "coarse_basis", "condition_estimate"});
+        {}, {"overlap_layers", "coarse_basis", "condition_estimate", "bcqn"});
   r.add("lbfgs-pd", "L-BFGS whose initial inverse Hessian is a constant matrix (Liu et al. 2017: M + h^2 L)",
         [](const MethodContext<P>& c) {
           if (!c.constant_matrix) throw std::invalid_argument("method \"lbfgs-pd\" needs the problem's constant matrix");
@@ -394,7 +426,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
               FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver), c.options);
         },
         {}, join(initial_step, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis",
-                                "condition_estimate"}));
+                                "condition_estimate", "bcqn"}));
   r.add("aqp",
         "AQP (Kovalsky et al. 2016): gradient descent preconditioned by the constant matrix, with momentum",
         [](const MethodContext<P>& c) {
@@ -406,7 +438,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
               *c.objective, FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver),
               std::move(o));
         },
-        {}, join(not_lbfgs, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis"}));
+        {}, join(not_lbfgs, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis", "bcqn"}));
   r.add("lbfgs-hi",
         "L-BFGS whose initial inverse Hessian is an incomplete Cholesky factor of the lagged Hessian, "
         "refactorized once per solve",
@@ -414,7 +446,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           return std::make_unique<detail::LbfgsMethod<P, IncompleteCholeskyInverse<P>>>(
               "lbfgs-hi", *c.objective, IncompleteCholeskyInverse<P>(c.refresh), c.options);
         },
-        {}, {"linear_solver", "fallback", "overlap_layers", "coarse_basis", "condition_estimate"});
+        {}, {"linear_solver", "fallback", "overlap_layers", "coarse_basis", "condition_estimate", "bcqn"});
   // overlap_layers: refused by detail::decompose with its own message (non-overlapping layout).
   r.add("lbfgs-jh", "L-BFGS with a block-Jacobi lagged Hessian on a METIS node partition",
         [](const MethodContext<P>& c) {
@@ -423,7 +455,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "lbfgs-jh", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
         },
-        {}, {"coarse_basis", "condition_estimate"});
+        {}, {"coarse_basis", "condition_estimate", "bcqn"});
   // DOT's defaults are dot_default_options(); the caller's options are used as given.
   r.add("dot", "DOT: L-BFGS with an overlapping domain-decomposed lagged Hessian (METIS dual-graph partition)",
         [](const MethodContext<P>& c) {
@@ -432,7 +464,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
               "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
         },
-        dot_default_options(), {"condition_estimate"});
+        dot_default_options(), {"condition_estimate", "bcqn"});
   r.add("gsdd",
         "GSDD: Gauss-Seidel sweeps of block-preconditioned gradient descent over DOT's decomposition and "
         "lagged subdomain matrices",
@@ -445,7 +477,24 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
           return std::make_unique<detail::GsddMethod<P>>(
               *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));
         },
-        {}, join(not_lbfgs, {"coarse_basis", "condition_estimate"}));
+        {}, join(not_lbfgs, {"coarse_basis", "condition_estimate", "bcqn"}));
+  r.add("bcqn",
+        "BCQN (Zhu et al. 2018): L-BFGS on the constant matrix with secant pairs blended toward it and "
+        "barrier-cured directions",
+        [](const MethodContext<P>& c) {
+          if (!c.constant_matrix) throw std::invalid_argument("method \"bcqn\" needs the problem's constant matrix");
+          BcqnOptions o;
+          static_cast<LbfgsOptions&>(o) = c.options;
+          o.bcqn = c.bcqn;
+          std::string error;
+          if (!o.bcqn.validate(&error)) throw std::invalid_argument("method \"bcqn\": " + error);
+          return std::make_unique<detail::BcqnMethod<P>>(
+              *c.objective, FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver),
+              std::move(o));
+        },
+        bcqn_default_options(detail::bcqn_dimension<P>()),
+        join(initial_step, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis",
+                            "condition_estimate"}));
   return r;
 }
 

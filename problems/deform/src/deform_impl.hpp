@@ -175,6 +175,16 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
     if (node_fixed[v]) proxy.coeffRef(v, v) = 1.0;
   context.constant_matrix = std::move(proxy);
   context.constant_matrix_components = d;
+  // BCQN's choices go to the registry as given, which refuses them for another method.
+  context.bcqn.cure = options.bcqn_cure;
+  context.bcqn.blend = options.bcqn_blend;
+  if (registry.uses(options.method, "bcqn") && options.bcqn_blend == BcqnBlend::kAdaptive) {
+    double measure = 0.0;
+    for (Index e = 0; e < objective.template term<0>().num_elements(); ++e)
+      measure += objective.template term<0>().rest_volume(e);
+    // proxy = s · Σ wₑGₑGₑᵀ = (s/2) · BCQN's 2L, s the model's proxy stiffness.
+    context.bcqn.blend_scale = bcqn_blend_scale(*context.constant_matrix, model.proxy_stiffness() / 2.0, measure, d);
+  }
   auto method = registry.create(options.method, context);
 
   // Increments: see deform.hpp.

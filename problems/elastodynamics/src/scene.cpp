@@ -24,7 +24,7 @@ namespace {
 constexpr MethodInfo kMethods[] = {
     {"dot", true},      {"pn", false},      {"lbfgs-pd", false}, {"lbfgs-h", false},
     {"lbfgs-hi", false}, {"lbfgs-jh", true}, {"gsdd", true},      {"admm-pd", false},
-    {"admm-dd", true},  {"aqp", false},     {"lbfgs", false},
+    {"admm-dd", true},  {"aqp", false},     {"lbfgs", false},    {"bcqn", false},
 };
 constexpr auto kMethodNames = [] {
   std::array<std::string_view, std::size(kMethods)> names{};

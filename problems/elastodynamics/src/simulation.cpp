@@ -317,9 +317,19 @@ class SimulationImpl final : public Simulation {
     context.parts = scene_.solver.part_count();
     const isotropic::LameParameters lame =
         isotropic::lame_from_young_poisson(scene_.material.young, scene_.material.poisson);
-    if (scene_.solver.method == "lbfgs-pd" || scene_.solver.method == "aqp") {  // the methods on a constant matrix
-      context.constant_matrix = pd_matrix(2.0 * lame.mu + lame.lambda);
+    const std::string& method_name = scene_.solver.method;
+    if (method_name == "lbfgs-pd" || method_name == "aqp" || method_name == "bcqn") {  // the methods on a constant matrix
+      const double stiffness = 2.0 * lame.mu + lame.lambda;
+      context.constant_matrix = pd_matrix(stiffness);
       context.constant_matrix_components = d;
+      if (method_name == "bcqn") {
+        // BCQN's blend scale for the elastic part h²·k·Σ VₑGₑGₑᵀ = (h²k/2) · BCQN's 2L of the
+        // proxy M + h²kL; the lumped masses only add to its diagonal.
+        double volume = 0.0;
+        for (Index e = 0; e < objective_.template term<1>().num_elements(); ++e)
+          volume += objective_.template term<1>().rest_volume(e);
+        context.bcqn.blend_scale = bcqn_blend_scale(*context.constant_matrix, 0.5 * h_ * h_ * stiffness, volume, d);
+      }
     }
     // ADMM takes the stopping test, records, callback and linear solver of the context
     // (admm_options_from); every other choice is refused by name when set.
@@ -327,7 +337,7 @@ class SimulationImpl final : public Simulation {
         "options.line_search",         "options.history",       "options.initial_step",
         "options.model_step_min",      "options.model_step_max", "options.in_solve_refresh",
         "options.curvature_threshold", "fallback",              "refresh",
-        "coarse_basis",                "condition_estimate"};
+        "coarse_basis",                "condition_estimate",     "bcqn"};
     std::vector<std::string> not_admm_pd = not_admm;
     not_admm_pd.push_back("overlap_layers");  // admm-dd refuses overlap layers with its own message
     registry.add("admm-pd", "ADMM-PD (Overby et al. 2017): local SVD-space z-updates, prefactorized global x-update",

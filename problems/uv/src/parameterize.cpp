@@ -283,6 +283,11 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
     context.constant_matrix = std::move(L);
     context.constant_matrix_components = 2;
   }
+  // BCQN's choices go to the registry as given, which refuses them for another method.
+  context.bcqn.cure = options.bcqn_cure;
+  context.bcqn.blend = options.bcqn_blend;
+  if (uses("bcqn") && options.bcqn_blend == BcqnBlend::kAdaptive)  // κL = (κ/2) · BCQN's 2L
+    context.bcqn.blend_scale = bcqn_blend_scale(*context.constant_matrix, kappa / 2.0, result.total_area, 2);
   auto method = registry.create(options.method, context);
   if (method->decomposition()) result.subdomains = static_cast<int>(parts);
 

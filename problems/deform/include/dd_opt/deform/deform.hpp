@@ -35,6 +35,7 @@
 /// Nothing here prints. Deterministic for a given input and thread count.
 
 #include "dd_opt/deform/handles.hpp"
+#include "dd_opt/solvers/bcqn_settings.hpp"
 #include "dd_opt/solvers/summary.hpp"
 
 #include <Eigen/Core>
@@ -77,6 +78,10 @@ struct DeformOptions {
   int subdomains = 4;                 ///< dot, lbfgs-jh, gsdd
   int history = 5;                    ///< L-BFGS memory
   double mu = 1.0, lambda = 1.0;      ///< neo-Hookean Lamé parameters
+  /// BCQN's cure and blend (method "bcqn" only; solvers/bcqn.hpp). The adaptive blend uses
+  /// BCQN's scale from the rest Laplacian and the total rest measure.
+  bool bcqn_cure = true;
+  BcqnBlend bcqn_blend = BcqnBlend::kAdaptive;
   /// Called after every iteration of every solve with the number of inverted elements
   /// (det ≤ 0) at that iterate; return false to abort.
   std::function<bool(int increment, const IterationRecord&, Index flipped)> on_iteration;

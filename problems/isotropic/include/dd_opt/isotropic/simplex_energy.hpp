@@ -33,6 +33,7 @@
 #include "dd_opt/isotropic/model.hpp"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 
 #include <array>
@@ -151,6 +152,29 @@ class SimplexEnergy {
     if (!is_valid(e, x)) return 0.0;
     // det F = det D_s · det D_m⁻¹: keeping the sign of det D_s(x) keeps det F > 0.
     return max_non_inverting_step<d>(edge_matrix(x), edge_matrix(dx));
+  }
+
+  /// For barrier models: the domain constraint det F (positive exactly in the domain) and its
+  /// gradient, ∂det F/∂D_s = cof(F) D_m⁻ᵀ per edge column, node 0 minus their sum. Defined at
+  /// inverted states too (cof(F) needs no inverse).
+  double domain_constraint(Index e, const ElementVector& x, ElementVector* gradient) const
+    requires Model::kNeedsPositiveDeterminant
+  {
+    const Mat<d> F = deformation_gradient(e, x);
+    if (gradient) {
+      Mat<d> cofactor;
+      if constexpr (d == 2) {
+        cofactor << F(1, 1), -F(1, 0), -F(0, 1), F(0, 0);
+      } else {
+        cofactor.col(0) = F.col(1).cross(F.col(2));
+        cofactor.col(1) = F.col(2).cross(F.col(0));
+        cofactor.col(2) = F.col(0).cross(F.col(1));
+      }
+      const Mat<d> dD = cofactor * dm_inverse_[e].transpose();  // column k: node k+1
+      gradient->template head<d>() = -dD.rowwise().sum();
+      for (int k = 0; k < d; ++k) gradient->template segment<d>((k + 1) * d) = dD.col(k);
+    }
+    return detail::determinant(F);
   }
 
   /// Whether x is in the model's domain: det F > 0 for barrier models, finite F otherwise.

@@ -35,6 +35,7 @@
 
 #include <dd_opt/core/types.hpp>
 #include <dd_opt/mesh/mesh.hpp>
+#include <dd_opt/solvers/bcqn_settings.hpp>
 #include <dd_opt/solvers/summary.hpp>
 #include <dd_opt/uv/disk.hpp>
 #include <dd_opt/uv/initial_map.hpp>
@@ -103,6 +104,10 @@ struct UvOptions {
   /// kProjected, the analytic PSD projection (projected Newton's); kSecant, SLIM's proxy
   /// stiffness (`isotropic::Projection::kSecant`).
   UvHessian hessian = UvHessian::kProjected;
+  /// BCQN's cure and blend (method "bcqn" only; solvers/bcqn.hpp). The adaptive blend uses
+  /// BCQN's scale, λ_max(L)/A from the rest Laplacian L and the total surface area A.
+  bool bcqn_cure = true;
+  BcqnBlend bcqn_blend = BcqnBlend::kAdaptive;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
   /// print, so this is where a caller watches progress. Returning false ends the solve there
   /// (termination user_abort; the result is that iterate). May be empty.
