@@ -312,9 +312,11 @@ TEST_CASE("the registry offers lbfgs-hi and gsdd, which reach the PN minimum") {
   std::string line;
   for (const std::string& name : names) {
     Vector x = net.rest_positions;
-    context.options = registry.default_options(name);
-    context.options.stopping.gradient_tolerance = 1e-9;
-    const SolverSummary s = registry.create(name, context)->solve(x);
+    MethodContext<P> c = context;
+    c.options = registry.default_options(name);
+    c.options.stopping.gradient_tolerance = 1e-9;
+    if (registry.uses(name, "bcqn")) c.bcqn.blend_scale = 1.0;  // any positive scale: a spring net has no rest measure
+    const SolverSummary s = registry.create(name, c)->solve(x);
     CHECK(s.converged());
     line += " " + name + " " + std::to_string(s.iterations) + " (" + std::to_string(s.line_search_evaluations) + ")";
   }
@@ -558,6 +560,7 @@ TEST_CASE("the registry refuses a context field a method does not use, naming it
     CAPTURE(name);
     MethodContext<P> c = context;
     c.options = registry.default_options(name);
+    if (registry.uses(name, "bcqn")) c.bcqn.blend_scale = 1.0;  // bcqn's adaptive blend needs one
     CHECK(refusal(name, c).empty());
   }
   {

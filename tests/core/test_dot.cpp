@@ -295,6 +295,7 @@ TEST_CASE("the method registry builds every generic method, and they agree") {
     MethodContext<P> c = context;  // each method from its own defaults (dot's: dot_default_options())
     c.options = registry.default_options(name);
     c.options.stopping = context.options.stopping;
+    if (registry.uses(name, "bcqn")) c.bcqn.blend_scale = 1.0;  // any positive scale: a spring net has no rest measure
     auto method = registry.create(name, c);
     CHECK(method->name() == name);
     Vector x = net.rest_positions;

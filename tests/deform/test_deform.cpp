@@ -163,7 +163,7 @@ TEST_CASE("deform: bad handles, methods, energies and options are clear errors")
   o = {};
   o.method = "pn";
   o.bcqn_blend = dd_opt::BcqnBlend::kSobolev;  // BCQN's switches are refused for another method
-  CHECK_THROWS_WITH_AS(deform(V, F, h, o), doctest::Contains("method \"pn\" does not use bcqn"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(deform(V, F, h, o), doctest::Contains("method \"pn\" does not use bcqn"), DeformError);
   CHECK(!parse_energy("dirichlet"));
   CHECK(parse_energy("neo-hookean") == EnergyKind::kNeoHookean);
 }

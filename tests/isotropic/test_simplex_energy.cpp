@@ -10,6 +10,7 @@
 #include "isotropic_test_support.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include <cmath>
 #include <stdexcept>
@@ -391,4 +392,55 @@ TEST_CASE("ElementObjective::domain_constraints stacks every element's det F and
         if (!fixed[nodes[a] * 3 + k]) expected[nodes[a] * 3 + k] = g[3 * a + k];
     CHECK((J.col(e) - expected).norm() == 0.0);
   }
+}
+
+namespace {
+/// SLIM's surrogate Hessian of one element at a random F: its Newton step from x lands on the
+/// surrogate's minimizer x_R (D_s = R D_m, R the polar rotation of F), i.e. H (x − x_R) = g, the
+/// energy's own gradient; it is PSD with the translations as kernel; for ARAP (c ≡ 2) it is
+/// 2 w (GGᵀ ⊗ I), the local-global Laplacian.
+template <class Model, int d>
+void check_slim_hessian(const Model& model) {
+  Rng rng(67);
+  auto element = iso_test::OneElement<Model, d>::make(model, rng);
+  element.energy.set_hessian_projection(Projection::kSlim);
+  using V = typename SimplexEnergy<Model, d>::ElementVector;
+  using M = typename SimplexEnergy<Model, d>::ElementMatrix;
+  Vec<d> s;
+  for (int k = 0; k < d; ++k) s[k] = 0.6 + 0.25 * k;
+  const Mat<d> F = rng.with_singular_values<d>(s);
+  const V x = element.dofs(F);
+  V g;
+  M H;
+  element.energy.eval(0, x, &g, &H);
+  Eigen::JacobiSVD<Mat<d>> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Mat<d> R = svd.matrixU() * svd.matrixV().transpose();
+  REQUIRE(R.determinant() > 0.0);
+  const V x_R = element.dofs(R);
+  CHECK((H * (x - x_R) - g).norm() <= 1e-10 * g.norm());
+  Eigen::SelfAdjointEigenSolver<M> eig(H);
+  CHECK(eig.eigenvalues().minCoeff() >= -1e-12 * eig.eigenvalues().maxCoeff());
+  CHECK(eig.eigenvalues()(d) > 1e-8 * eig.eigenvalues().maxCoeff());  // only the d translations vanish
+  for (int k = 0; k < d; ++k) {
+    V t = V::Zero();
+    for (int a = 0; a <= d; ++a) t[a * d + k] = 1.0;
+    CHECK((H * t).norm() <= 1e-12 * H.norm());
+  }
+}
+}  // namespace
+
+TEST_CASE("SimplexEnergy with SLIM's surrogate Hessian: its Newton step reaches the surrogate's minimizer") {
+  check_slim_hessian<SymmetricDirichlet, 2>(SymmetricDirichlet{});
+  check_slim_hessian<SymmetricDirichlet, 3>(SymmetricDirichlet{});
+  check_slim_hessian<Arap, 2>(Arap{});
+  check_slim_hessian<Arap, 3>(Arap{});
+  // ARAP: c ≡ 2, so the surrogate Hessian is the rest Laplacian 2 w GGᵀ per coordinate at any F.
+  Rng rng(71);
+  auto element = iso_test::OneElement<Arap, 2>::make(Arap{}, rng);
+  element.energy.set_hessian_projection(Projection::kSlim);
+  typename SimplexEnergy<Arap, 2>::ElementMatrix H0, H1;
+  typename SimplexEnergy<Arap, 2>::ElementVector g;
+  element.energy.eval(0, element.dofs(Mat<2>::Identity()), &g, &H0);
+  element.energy.eval(0, element.dofs(rng.with_singular_values<2>(Vec<2>(0.5, 1.7))), &g, &H1);
+  CHECK((H0 - H1).norm() <= 1e-12 * H0.norm());
 }

@@ -83,12 +83,12 @@ double cat_minimum(const mesh::SurfaceMesh& cat) {
 }
 }  // namespace
 
-TEST_CASE("cat: PN, DOT, L-BFGS, Laplacian-initialized L-BFGS and BCQN reach the CN target with no flip and agree") {
+TEST_CASE("cat: PN, DOT, L-BFGS, Laplacian-initialized L-BFGS, BCQN and SLIM reach the CN target with no flip and agree") {
   const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
   const double e_star = cat_minimum(cat);
   // The value the CLI check (tests/cli/check_uv_cli.cmake) expects from its default-tolerance run.
   CHECK(e_star == doctest::Approx(6.529).epsilon(1e-3));
-  for (const std::string method : {"pn", "dot", "lbfgs", "lbfgs-pd", "lbfgs-h", "bcqn"}) {
+  for (const std::string method : {"pn", "dot", "lbfgs", "lbfgs-pd", "lbfgs-h", "bcqn", "slim"}) {
     for (const double tolerance : {1e-3, kCatTolerance}) {
       CAPTURE(tolerance);
       uv::UvOptions o;
@@ -314,6 +314,11 @@ TEST_CASE("unknown names and impossible options are clear errors") {
   o.method = "pn";
   o.bcqn_cure = false;  // BCQN's switches are refused for another method
   CHECK_THROWS_WITH_AS(uv::parameterize(cap, o), doctest::Contains("method \"pn\" does not use bcqn"),
+                       std::invalid_argument);
+  o = {};
+  o.method = "slim";
+  o.hessian = uv::UvHessian::kSecant;  // SLIM has its own proxy
+  CHECK_THROWS_WITH_AS(uv::parameterize(cap, o), doctest::Contains("method \"slim\" uses SLIM's own"),
                        std::invalid_argument);
   mesh::SurfaceMesh closed;
   closed.vertices.resize(4, 3);

@@ -150,18 +150,19 @@ class NewtonDirection {
 
 /// Minimizes `objective` from `x` (overwritten with the result) by projected Newton.
 template <SecondOrderObjective P>
-SolverSummary solve_projected_newton(const P& objective, Vector& x, const ProjectedNewtonOptions& options = {}) {
+SolverSummary solve_projected_newton(const P& objective, Vector& x, const ProjectedNewtonOptions& options = {},
+                                     std::string name = "PN") {
   std::string error;
   if (!options.validate(&error)) {
     SolverSummary s;
-    s.solver = "PN";
+    s.solver = name;
     s.termination = TerminationType::kInvalidOptions;
     s.message = error;
     s.options = options.record();
     return s;
   }
   detail::NewtonDirection<P> strategy(options.linear_solver, options.fallback);
-  SolverSummary summary = run_descent_loop(objective, x, strategy, options, "PN");
+  SolverSummary summary = run_descent_loop(objective, x, strategy, options, std::move(name));
   summary.factorizations = strategy.factorizations;
   summary.options = options.record();
   return summary;

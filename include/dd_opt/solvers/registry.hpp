@@ -255,22 +255,36 @@ class MethodRegistry {
   std::map<std::string, Entry> entries_;
 };
 
+/// The context fields projected Newton does not use: `MethodRegistry::add`'s `unused` for `pn`
+/// and for a problem's method made by `make_newton_method`.
+inline std::vector<std::string> newton_unused_fields() {
+  return {"options.history",     "options.initial_step",       "options.model_step_min",
+          "options.model_step_max", "options.curvature_threshold", "options.in_solve_refresh",
+          "refresh",             "overlap_layers",             "coarse_basis",
+          "condition_estimate",  "bcqn"};
+}
+
+template <SecondOrderObjective P>
+std::unique_ptr<Method<P>> make_newton_method(const MethodContext<P>& c, std::string name, std::string solver_name);
+
 namespace detail {
 
 template <SecondOrderObjective P>
 class NewtonMethod final : public Method<P> {
  public:
-  explicit NewtonMethod(const MethodContext<P>& c) : objective_(*c.objective) {
+  NewtonMethod(const MethodContext<P>& c, std::string name, std::string solver_name)
+      : objective_(*c.objective), name_(std::move(name)), solver_name_(std::move(solver_name)) {
     static_cast<SolverOptions&>(options_) = c.options;
     options_.linear_solver = c.linear_solver;
     options_.fallback = c.fallback;
   }
-  std::string name() const override { return "pn"; }
-  SolverSummary solve(Vector& x) override { return solve_projected_newton(objective_, x, options_); }
+  std::string name() const override { return name_; }
+  SolverSummary solve(Vector& x) override { return solve_projected_newton(objective_, x, options_, solver_name_); }
   void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
 
  private:
   const P& objective_;
+  std::string name_, solver_name_;
   ProjectedNewtonOptions options_;
 };
 
@@ -390,6 +404,14 @@ Decomposition decompose(const MethodContext<P>& c, const char* method, Decomposi
 
 }  // namespace detail
 
+/// Projected Newton on `c.objective` as method `name` (its summaries' solver `solver_name`): for
+/// a problem whose objective's Hessian is a proxy of its own choosing (uv's and deform's `slim`,
+/// PN on SLIM's surrogate Hessian). Registered with `newton_unused_fields()`.
+template <SecondOrderObjective P>
+std::unique_ptr<Method<P>> make_newton_method(const MethodContext<P>& c, std::string name, std::string solver_name) {
+  return std::make_unique<detail::NewtonMethod<P>>(c, std::move(name), std::move(solver_name));
+}
+
 template <SecondOrderObjective P>
 MethodRegistry<P> MethodRegistry<P>::with_defaults() {
   MethodRegistry r;
@@ -404,9 +426,7 @@ MethodRegistry<P> MethodRegistry<P>::with_defaults() {
     return a;
   };
   r.add("pn", "projected Newton: Hessian assembled and factorized every iteration",
-        [](const MethodContext<P>& c) { return std::make_unique<detail::NewtonMethod<P>>(c); }, {},
-        join(not_lbfgs, {"options.in_solve_refresh", "refresh", "overlap_layers", "coarse_basis", "condition_estimate",
-                         "bcqn"}));
+        [](const MethodContext<P>& c) { return make_newton_method(c, "pn", "PN"); }, {}, newton_unused_fields());
   r.add("lbfgs", "L-BFGS with a scaled-identity initial inverse Hessian", [](const MethodContext<P>& c) {
     return std::make_unique<detail::LbfgsMethod<P, ScaledIdentityInverse>>("lbfgs", *c.objective,
                                                                             ScaledIdentityInverse{}, c.options);

@@ -7,6 +7,6 @@ DeformResult solve_deform_2d(const Eigen::MatrixXd& rest, const Eigen::MatrixXi&
 }
 // The registry's names do not depend on the objective type; this reuses the 2D instantiation.
 std::vector<std::string> method_names_2d() {
-  return MethodRegistry<ElementObjective<isotropic::SimplexEnergy<DeformModel, 2>>>::with_defaults().names();
+  return deform_registry<ElementObjective<isotropic::SimplexEnergy<DeformModel, 2>>>().names();
 }
 }  // namespace dd_opt::deform::detail

@@ -9,6 +9,7 @@
 #include "dd_opt/isotropic/elasticity_models.hpp"
 #include "dd_opt/isotropic/laplacian.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/isotropic/slim.hpp"
 #include "dd_opt/isotropic/switched_model.hpp"
 #include "dd_opt/mesh/geometry.hpp"
 #include "dd_opt/solvers/registry.hpp"
@@ -109,6 +110,14 @@ inline void check_cn_target(const CharacteristicNormInputs& cn, double tolerance
                     fmt_g(target) + ": " + why);
 }
 
+/// The library's methods and SLIM (isotropic/slim.hpp).
+template <class Objective>
+MethodRegistry<Objective> deform_registry() {
+  auto registry = MethodRegistry<Objective>::with_defaults();
+  isotropic::add_slim_method(registry);
+  return registry;
+}
+
 template <int d>
 DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, const Handles& handles,
                           const DeformOptions& options) {
@@ -120,7 +129,9 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   DeformModel model;
   model.kind = options.energy;
   if (options.energy == EnergyKind::kNeoHookean) model.nh = isotropic::NeoHookean(options.mu, options.lambda);
-  Objective objective(n, Energy(rest, elements, model));
+  Energy energy(rest, elements, model);
+  if (options.method == "slim") energy.set_hessian_projection(isotropic::Projection::kSlim);  // isotropic/slim.hpp
+  Objective objective(n, std::move(energy));
   std::vector<std::uint8_t> mask(static_cast<size_t>(n) * d, 0);
   std::vector<char> node_fixed(static_cast<size_t>(n), 0);
   for (Index v : handles.vertices) {
@@ -145,7 +156,7 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   DeformResult result;
   int increment = 0;
   bool aborted = false;
-  const auto registry = MethodRegistry<Objective>::with_defaults();
+  const auto registry = deform_registry<Objective>();
   try {
     registry.require(options.method);
   } catch (const std::invalid_argument& e) {

@@ -7,6 +7,7 @@
 #include "dd_opt/isotropic/laplacian.hpp"
 #include "dd_opt/isotropic/signed_svd.hpp"
 #include "dd_opt/isotropic/simplex_energy.hpp"
+#include "dd_opt/isotropic/slim.hpp"
 #include "dd_opt/isotropic/switched_model.hpp"
 #include "dd_opt/solvers/registry.hpp"
 #include "dd_opt/solvers/summary_json.hpp"
@@ -134,7 +135,16 @@ std::string to_string(CoarseSpace c) {
   return "?";
 }
 
-std::vector<std::string> method_names() { return MethodRegistry<Objective>::with_defaults().names(); }
+namespace {
+/// The library's methods and SLIM (isotropic/slim.hpp).
+MethodRegistry<Objective> uv_registry() {
+  auto registry = MethodRegistry<Objective>::with_defaults();
+  isotropic::add_slim_method(registry);
+  return registry;
+}
+}  // namespace
+
+std::vector<std::string> method_names() { return uv_registry().names(); }
 
 bool UvOptions::validate(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -156,8 +166,11 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   const auto t0 = std::chrono::steady_clock::now();
   std::string error;
   if (!options.validate(&error)) throw std::invalid_argument("uv options: " + error);
-  const auto registry = MethodRegistry<Objective>::with_defaults();
+  const auto registry = uv_registry();
   registry.require(options.method);
+  const bool slim = options.method == "slim";
+  if (slim && options.hessian != UvHessian::kProjected)
+    throw std::invalid_argument("uv options: hessian: method \"slim\" uses SLIM's own surrogate Hessian");
 
   const DiskInfo disk = check_disk(mesh, name);
   const Index n = disk.num_vertices;
@@ -170,8 +183,9 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   for (Eigen::Index t = 0; t < F.rows(); ++t) simplices[t] = {F(t, 0), F(t, 1), F(t, 2)};
   const UvModel model{{options.energy}};
   Distortion distortion(std::move(simplices), frames, areas, model);
-  distortion.set_hessian_projection(options.hessian == UvHessian::kSecant ? isotropic::Projection::kSecant
-                                                                          : isotropic::Projection::kClampNegative);
+  distortion.set_hessian_projection(slim ? isotropic::Projection::kSlim
+                                    : options.hessian == UvHessian::kSecant ? isotropic::Projection::kSecant
+                                                                            : isotropic::Projection::kClampNegative);
   Objective objective(n, std::move(distortion));
 
   // Rigid motions: pin vertex a, and the v coordinate of b after rotating the start so that the

@@ -31,6 +31,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <type_traits>
 
 namespace dd_opt::isotropic {
@@ -48,7 +49,21 @@ enum class Projection {
   /// positive definite: MIPS, AMIPS, conformal), and elements where some c_i is not positive,
   /// fall back to kClampNegative.
   kSecant,
+  /// SLIM's reweighted proxy exactly: the Hessian of the local-global surrogate
+  /// Σₑ wₑ ‖Wₑ(F − R)‖² at F, which as a function of δF is δF : (S δF) with
+  /// S = U diag(c) Uᵀ, c as for kSecant. Its pair (i, j) block is diag(c_i, c_j) on the entries
+  /// (i, j) and (j, i) of UᵀδFV (kSecant keeps only its mean); it is assembled by
+  /// `SimplexEnergy` as (GGᵀ) ⊗ S over the element's nodes, not through σ-space modes, so
+  /// `sigma_space_hessian` treats it as kClampNegative. Same fallback as kSecant.
+  kSlim,
 };
+
+/// The secant stiffnesses c_i = ψ_i/(σ_i − 1) (ψ_ii where σ_i = 1) of kSecant and kSlim, or
+/// nullopt where they do not apply: a model not strictly minimal at σ = 1, or some c_i not
+/// positive and finite.
+template <int d, class Model>
+  requires IsotropicModel<Model, d>
+std::optional<Vec<d>> secant_stiffness(const Model& model, const Vec<d>& sigma);
 
 /// ∂²Ψ/∂F² in the singular-value frame: the scaling block and one flip and one twist
 /// eigenvalue per pair (`kPairs<d>` order).
@@ -82,6 +97,20 @@ inline Mat<d> project_psd(const Mat<d>& A) {
 
 }  // namespace detail
 
+template <int d, class Model>
+  requires IsotropicModel<Model, d>
+std::optional<Vec<d>> secant_stiffness(const Model& model, const Vec<d>& sigma) {
+  // Only for a strict minimum at σ = 1 (not, e.g., MIPS's scale-invariant σ₁ = σ₂).
+  if (!detail::sylvester_positive_definite(model.d2psi(Vec<d>::Ones().eval()))) return std::nullopt;
+  const Vec<d> g = model.dpsi(sigma);
+  Vec<d> c;
+  for (int i = 0; i < d; ++i) {
+    c[i] = std::abs(sigma[i] - 1.0) > 1e-6 ? g[i] / (sigma[i] - 1.0) : model.d2psi(sigma)(i, i);
+    if (!(c[i] > 0.0) || !std::isfinite(c[i])) return std::nullopt;
+  }
+  return c;
+}
+
 /// The σ-space Hessian of `model` at signed singular values `sigma`.
 template <int d, class Model>
   requires IsotropicModel<Model, d>
@@ -89,24 +118,16 @@ SigmaSpaceHessian<d> sigma_space_hessian(const Model& model, const Vec<d>& sigma
   SigmaSpaceHessian<d> S;
   const Mat<d> A = model.d2psi(sigma);
   if (projection == Projection::kSecant) {
-    const Vec<d> g = model.dpsi(sigma);
-    Vec<d> c;
-    // Only for a strict minimum at σ = 1 (not, e.g., MIPS's scale-invariant σ₁ = σ₂).
-    bool positive = detail::sylvester_positive_definite(model.d2psi(Vec<d>::Ones().eval()));
-    for (int i = 0; i < d; ++i) {
-      c[i] = std::abs(sigma[i] - 1.0) > 1e-6 ? g[i] / (sigma[i] - 1.0) : A(i, i);
-      positive = positive && c[i] > 0.0 && std::isfinite(c[i]);
-    }
-    if (positive) {
-      S.scaling = c.asDiagonal();
+    if (const std::optional<Vec<d>> c = secant_stiffness<d>(model, sigma)) {
+      S.scaling = c->asDiagonal();
       for (int p = 0; p < kNumPairs<d>; ++p) {
         const auto [i, j] = kPairs<d>[p];
-        S.flip[p] = S.twist[p] = 0.5 * (c[i] + c[j]);
+        S.flip[p] = S.twist[p] = 0.5 * ((*c)[i] + (*c)[j]);
       }
       return S;
     }
-    projection = Projection::kClampNegative;
   }
+  if (projection == Projection::kSecant || projection == Projection::kSlim) projection = Projection::kClampNegative;
   const Mat<d> As = 0.5 * (A + A.transpose());
   S.scaling = projection == Projection::kClampNegative ? detail::project_psd<d>(As) : As;
   for (int p = 0; p < kNumPairs<d>; ++p) {

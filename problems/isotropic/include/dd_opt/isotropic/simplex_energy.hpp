@@ -189,8 +189,9 @@ class SimplexEnergy {
 
   // ---- Accessors -----------------------------------------------------------------------------
 
-  /// The PSD Hessian `eval` gives: kClampNegative (default, the projected Newton Hessian) or
-  /// kSecant (SLIM's proxy stiffness); kNone is refused (`exact_hessian` gives it).
+  /// The PSD Hessian `eval` gives: kClampNegative (default, the projected Newton Hessian),
+  /// kSecant (SLIM's proxy stiffness in σ-space modes) or kSlim (SLIM's surrogate Hessian);
+  /// kNone is refused (`exact_hessian` gives it).
   Projection hessian_projection() const { return projection_; }
   void set_hessian_projection(Projection p) {
     if (p == Projection::kNone) throw std::invalid_argument("SimplexEnergy: eval's Hessian must be PSD (not kNone)");
@@ -259,6 +260,19 @@ class SimplexEnergy {
       const Mat<d> Gm = (w * (svd.U * dpsi.asDiagonal())) * Hh;  // column k: gradient of node k+1
       g->template head<d>() = -Gm.rowwise().sum();
       for (int k = 0; k < d; ++k) g->template segment<d>((k + 1) * d) = Gm.col(k);
+    }
+    if (H && projection == Projection::kSlim) {
+      if (const std::optional<Vec<d>> c = secant_stiffness<d>(mdl, svd.sigma)) {
+        // SLIM's surrogate Hessian: block (a, b) = w (∇N_a · ∇N_b) S, S = U diag(c) Uᵀ.
+        const Mat<d> S = svd.U * c->asDiagonal() * svd.U.transpose();
+        Eigen::Matrix<double, d + 1, d> G;  // row a: ∇N_a on the rest element
+        G.template bottomRows<d>() = B;
+        G.row(0) = -B.colwise().sum();
+        const Eigen::Matrix<double, d + 1, d + 1> L = G * G.transpose();
+        for (int a = 0; a <= d; ++a)
+          for (int b = 0; b <= d; ++b) H->template block<d, d>(a * d, b * d) = (w * L(a, b)) * S;
+        return w * mdl.psi(svd.sigma);
+      }
     }
     if (H) {
       const SigmaSpaceHessian<d> S = sigma_space_hessian<d>(mdl, svd.sigma, projection);
