@@ -28,9 +28,10 @@
 ///   ‖∇E_free‖₂ ≤ tol · ‖∂²Ψ/∂F²(I)‖_F · ‖ℓ‖₂ · √((n − n_handles)/n), ℓ_v the
 ///   total measure of the facets opposite v in its elements.
 /// * **Methods**: every name of `MethodRegistry::with_defaults()` (dot, pn, lbfgs, lbfgs-h,
-///   lbfgs-hi, lbfgs-jh, lbfgs-pd, gsdd, and aqp where the library has it). `lbfgs-pd` (and aqp)
-///   get the per-coordinate rest Laplacian times the energy's rest stiffness κ (SD 8, ARAP 2,
-///   neo-Hookean 2μ + λ), with 1 on the diagonal of handle vertices.
+///   lbfgs-hi, lbfgs-jh, lbfgs-pd, gsdd, aqp, bcqn) and `slim` (isotropic/slim.hpp: projected
+///   Newton on SLIM's surrogate Hessian). `lbfgs-pd`, aqp and bcqn get the per-coordinate rest
+///   Laplacian times the energy's rest stiffness κ (SD 8, ARAP 2, neo-Hookean 2μ + λ), with 1 on
+///   the diagonal of handle vertices; bcqn's blend scale is BCQN's, from it and the rest measure.
 ///
 /// Nothing here prints. Deterministic for a given input and thread count.
 

@@ -27,7 +27,8 @@
 /// method.
 ///
 /// **Methods** are those of `MethodRegistry::with_defaults()` (pn, lbfgs, lbfgs-pd, lbfgs-h,
-/// dot, ...). The problem supplies the constant matrix κ·L (L the cotan Laplacian of the rest
+/// dot, bcqn, ...) and `slim` (isotropic/slim.hpp: projected Newton on SLIM's surrogate Hessian,
+/// which the map's energy then uses). The problem supplies the constant matrix κ·L (L the cotan Laplacian of the rest
 /// frames), with the pinned vertices' rows identity-scaled, for `lbfgs-pd` (Laplacian-initialized
 /// L-BFGS) and for other methods that use `MethodContext::constant_matrix`. Methods with a lagged
 /// Hessian refresh it inside the solve (`InSolveRefresh`, initial_inverse/initial_inverse_hessian.hpp)
