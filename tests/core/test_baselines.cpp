@@ -727,3 +727,40 @@ TEST_CASE("every solver entry point records the options it ran with") {
   }
   CHECK(calls > 0);
 }
+
+TEST_CASE("the registry's bcqn needs the constant matrix and a blend scale, and its settings are refused elsewhere") {
+  SpringNet net(6, 4);
+  auto obj = make_problem(net);
+  using P = decltype(obj);
+  const auto registry = MethodRegistry<P>::with_defaults();
+  MethodContext<P> c;
+  c.objective = &obj;
+  c.options = registry.default_options("bcqn");
+  // BCQN's line search in 2D (a spring net of 2 DOFs per node).
+  CHECK(c.options.line_search.armijo == 0.2);
+  CHECK(c.options.line_search.shrink == 0.8);
+  CHECK(c.options.line_search.feasible_step_fraction == 0.5);
+  CHECK_THROWS_WITH_AS(registry.create("bcqn", c), doctest::Contains("constant matrix"), std::invalid_argument);
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(net.rest_positions, g, H);
+  c.constant_matrix = H;
+  CHECK_THROWS_WITH_AS(registry.create("bcqn", c), doctest::Contains("bcqn.blend_scale"), std::invalid_argument);
+  c.bcqn.blend = BcqnBlend::kLbfgs;  // needs no scale
+  CHECK(registry.create("bcqn", c)->name() == "bcqn");
+  c.bcqn.blend = BcqnBlend::kAdaptive;
+  c.bcqn.blend_scale = 1.0;
+  c.options.stopping.gradient_tolerance = 1e-9;
+  Vector x = net.rest_positions;
+  const SolverSummary s = registry.create("bcqn", c)->solve(x);
+  CHECK(s.converged());
+  CHECK(s.solver == "bcqn");
+  CHECK(registry.uses("bcqn", "bcqn"));
+  for (const char* other : {"pn", "lbfgs-pd", "aqp", "dot", "gsdd"}) {
+    CAPTURE(other);
+    CHECK_FALSE(registry.uses(other, "bcqn"));
+    MethodContext<P> o = c;
+    o.options = registry.default_options(other);
+    CHECK_THROWS_WITH_AS(registry.create(other, o), doctest::Contains("does not use bcqn"), std::invalid_argument);
+  }
+}

@@ -41,9 +41,11 @@ void check_every_method(const Problem& obj, const SpringNet& net, const Vector& 
   for (const std::string& name : registry.names()) {
     CAPTURE(name);
     Vector x = x0;
-    context.options = registry.default_options(name);  // each method from its own defaults
-    context.options.stopping = stopping;
-    const SolverSummary s = registry.create(name, context)->solve(x);
+    MethodContext<Problem> c = context;
+    c.options = registry.default_options(name);  // each method from its own defaults
+    c.options.stopping = stopping;
+    if (registry.uses(name, "bcqn")) c.bcqn.blend_scale = 1.0;  // any positive scale: a spring net has no rest measure
+    const SolverSummary s = registry.create(name, c)->solve(x);
     INFO(s.brief_report());
     CHECK(s.termination == TerminationType::kNonFiniteValue);
     CHECK_FALSE(s.converged());

@@ -1,7 +1,8 @@
 // BCQN (solvers/bcqn.hpp) on a barrier distortion energy: the cure's projection, convergence to
-// projected Newton's minimum with no inverted iterate and a decreasing energy, and its ablations
+// projected Newton's minimum with no inverted iterate and a decreasing energy, its ablations
 // against the methods they reduce to (β ≡ 0: L-BFGS on the proxy; β ≡ 1: Sobolev gradient
-// descent, AQP without momentum).
+// descent, AQP without momentum), and BCQN's blend scale. The registry's bcqn is tested in
+// tests/core/test_baselines.cpp.
 
 #include <doctest/doctest.h>
 
@@ -10,8 +11,9 @@
 #include "dd_opt/solvers/aqp.hpp"
 #include "dd_opt/solvers/bcqn.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
-#include "dd_opt/solvers/registry.hpp"
 #include "isotropic_test_support.hpp"
+
+#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <vector>
@@ -250,36 +252,6 @@ TEST_CASE("BCQN's cure changes the iterates where directions would invert elemen
   CHECK((x - x_raw).cwiseAbs().maxCoeff() < 1e-5);  // the same minimum either way
   MESSAGE("plate 12x6, a column squeezed to 1 %: BCQN " << cured.iterations << " iterations, without the cure "
                                                     << raw.iterations);
-}
-
-TEST_CASE("the registry's bcqn needs the constant matrix and a blend scale, and its settings are refused elsewhere") {
-  PlateProblem problem(6, 3, 0.3, 0.1);
-  const Plate objective = problem.objective();
-  const auto registry = MethodRegistry<Plate>::with_defaults();
-  MethodContext<Plate> c;
-  c.objective = &objective;
-  c.options = registry.default_options("bcqn");
-  CHECK(c.options.line_search.armijo == 0.2);
-  CHECK(c.options.line_search.shrink == 0.8);
-  CHECK(c.options.line_search.feasible_step_fraction == 0.5);
-  CHECK_THROWS_WITH_AS(registry.create("bcqn", c), doctest::Contains("constant matrix"), std::invalid_argument);
-  c.constant_matrix = problem.proxy(objective);
-  c.constant_matrix_components = 2;
-  CHECK_THROWS_WITH_AS(registry.create("bcqn", c), doctest::Contains("bcqn.blend_scale"), std::invalid_argument);
-  c.bcqn.blend = BcqnBlend::kLbfgs;  // needs no scale
-  CHECK(registry.create("bcqn", c)->name() == "bcqn");
-  c.bcqn.blend_scale = bcqn_blend_scale(*c.constant_matrix, 4.0, problem.area(objective), 2);
-  c.bcqn.blend = BcqnBlend::kAdaptive;
-  Vector x = problem.start;
-  CHECK(registry.create("bcqn", c)->solve(x).converged());
-  CHECK(registry.uses("bcqn", "bcqn"));
-  for (const char* other : {"pn", "lbfgs-pd", "aqp", "dot"}) {
-    CAPTURE(other);
-    CHECK_FALSE(registry.uses(other, "bcqn"));
-    MethodContext<Plate> o = c;
-    o.options = registry.default_options(other);
-    CHECK_THROWS_WITH_AS(registry.create(other, o), doctest::Contains("does not use bcqn"), std::invalid_argument);
-  }
 }
 
 TEST_CASE("bcqn_blend_scale is BCQN's lambda_max(L) / V for a proxy that is a multiple of L = 2 sum A G G^T") {

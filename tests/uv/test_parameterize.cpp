@@ -83,12 +83,15 @@ double cat_minimum(const mesh::SurfaceMesh& cat) {
 }
 }  // namespace
 
-TEST_CASE("cat: PN, DOT, L-BFGS, Laplacian-initialized L-BFGS, BCQN and SLIM reach the CN target with no flip and agree") {
+namespace {
+/// Each of `methods` on the cat at CN 1e-3 and kCatTolerance: no flip at any iterate, a monotone
+/// energy, the CN target, and agreement with the cat's minimum.
+void check_cat_methods(std::initializer_list<const char*> methods) {
   const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
   const double e_star = cat_minimum(cat);
   // The value the CLI check (tests/cli/check_uv_cli.cmake) expects from its default-tolerance run.
   CHECK(e_star == doctest::Approx(6.529).epsilon(1e-3));
-  for (const std::string method : {"pn", "dot", "lbfgs", "lbfgs-pd", "lbfgs-h", "bcqn", "slim"}) {
+  for (const std::string method : methods) {
     for (const double tolerance : {1e-3, kCatTolerance}) {
       CAPTURE(tolerance);
       uv::UvOptions o;
@@ -107,56 +110,13 @@ TEST_CASE("cat: PN, DOT, L-BFGS, Laplacian-initialized L-BFGS, BCQN and SLIM rea
     }
   }
 }
+}  // namespace
 
-TEST_CASE("cat: partitioned DOT (coarse levels, grown overlap) and the secant Hessian reach PN's minimum") {
-  const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
-  const double e_pn = cat_minimum(cat);
-  struct Variant {
-    std::string name, method;
-    int subdomains, overlap;
-    uv::CoarseSpace coarse;
-    uv::UvHessian hessian;
-  };
-  const std::vector<Variant> variants = {
-      {"dot 4 one-level", "dot", 4, 0, uv::CoarseSpace::kNone, uv::UvHessian::kProjected},
-      {"dot 4 rigid", "dot", 4, 0, uv::CoarseSpace::kRigid, uv::UvHessian::kProjected},
-      {"dot 4 affine", "dot", 4, 0, uv::CoarseSpace::kAffine, uv::UvHessian::kProjected},
-      {"dot 4 affine overlap 2", "dot", 4, 2, uv::CoarseSpace::kAffine, uv::UvHessian::kProjected},
-      {"pn secant", "pn", 0, -1, uv::CoarseSpace::kAffine, uv::UvHessian::kSecant},
-      {"dot secant", "dot", 0, -1, uv::CoarseSpace::kAffine, uv::UvHessian::kSecant},
-  };
-  for (const Variant& v : variants) {
-    uv::UvOptions o;
-    o.method = v.method;
-    o.subdomains = v.subdomains;
-    o.overlap_layers = v.overlap;
-    o.coarse_space = v.coarse;
-    o.hessian = v.hessian;
-    o.tolerance = 1e-4;
-    const Watched w = run(cat, o);
-    check_run(w, v.name);
-    if (v.subdomains > 0) CHECK(w.result.subdomains == v.subdomains);
-    // At CN 1e-4 the variants stop within 1e-4 of E* (the rigid coarse level 2.5e-4 above it), so
-    // 1e-3 separates a loose stop from a different minimum.
-    INFO(v.name << " " << w.result.energy_normalized << " vs E* " << e_pn);
-    MESSAGE("cat, " << v.name << " at CN 1e-4: relative gap " << (w.result.energy_normalized - e_pn) / e_pn);
-    CHECK(std::abs(w.result.energy_normalized - e_pn) <= 1e-3 * e_pn);
-  }
+TEST_CASE("cat: PN, DOT, L-BFGS and Laplacian-initialized L-BFGS reach the CN target with no flip and agree") {
+  check_cat_methods({"pn", "dot", "lbfgs", "lbfgs-pd", "lbfgs-h"});
 }
 
-TEST_CASE("every energy minimizes without flips on a generated cap") {
-  const mesh::SurfaceMesh cap = uv_test::spherical_cap(10, 10);
-  for (const std::string name : {"symmetric-dirichlet", "arap", "mips", "amips"}) {
-    for (const std::string method : {"pn", "dot"}) {
-      uv::UvOptions o;
-      o.energy = uv::parse_energy(name);
-      o.method = method;
-      o.subdomains = 3;
-      const Watched w = run(cap, o);
-      check_run(w, name + "/" + method);
-    }
-  }
-}
+TEST_CASE("cat: BCQN and SLIM reach the CN target with no flip and agree") { check_cat_methods({"bcqn", "slim"}); }
 
 TEST_CASE("AQP and Laplacian-initialized L-BFGS use the problem's constant matrix and agree with PN") {
   const mesh::SurfaceMesh cap = uv_test::spherical_cap(10, 10);

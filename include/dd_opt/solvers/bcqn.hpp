@@ -25,7 +25,7 @@
 /// constraints has nothing to cure.
 ///
 /// BCQN shares the descent loop, line search, stopping test and records of every other method
-/// (descent_loop.hpp). Its published line search (`bcqn_default_options`): Armijo c₁ = 0.2,
+/// (descent_loop.hpp). Its line search, the authors' code's (`bcqn_default_options`): Armijo c₁ = 0.2,
 /// backtracking by 0.8 in 2D and 0.5 in 3D, from min(1, ½ α_max). Its stop is the problem's
 /// characteristic-norm test (stopping/characteristic_norm.hpp).
 
@@ -54,7 +54,7 @@ struct BcqnOptions : LbfgsOptions {
   }
 };
 
-/// BCQN's published line search for a problem of `dimension` 2 or 3 (Armijo 0.2; backtracking
+/// BCQN's line search (the authors' code's) for a problem of `dimension` 2 or 3 (Armijo 0.2; backtracking
 /// 0.8 in 2D, 0.5 otherwise; first trial at most half the feasible step) on L-BFGS's defaults.
 inline LbfgsOptions bcqn_default_options(int dimension) {
   LbfgsOptions o;
