@@ -6,6 +6,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
+#include <mutex>
 #include <vector>
 
 namespace dd_opt {
@@ -32,6 +33,11 @@ struct SparseCholesky::Impl {
     if (type == LinearSolverType::kCholmodSupernodal) {
       cholmod = std::make_unique<Cholmod>();
       cholmod->cholmod().print = 0;  // report through the status, not stderr
+      // CHOLMOD's ordering calls METIS, whose random-number state is process-wide: analyses run
+      // at the same time (DOT's subdomains) would draw from it in thread-timing order and get
+      // orderings, hence roundoff and iteration counts, that change from run to run.
+      static std::mutex metis_state;
+      const std::lock_guard lock(metis_state);
       cholmod->analyzePattern(lower);
       ldlt.reset();
       return status = (cholmod->info() == Eigen::Success ? LinearSolverStatus::kSuccess

@@ -1,0 +1,69 @@
+// SparseCholesky (linear/sparse_cholesky.hpp): factorizations analyzed on several threads at
+// once, as DOT's subdomains are, give the same bits as one analyzed alone.
+#include "dd_opt/linear/sparse_cholesky.hpp"
+
+#include <doctest/doctest.h>
+
+#include <thread>
+#include <vector>
+
+using namespace dd_opt;
+
+namespace {
+
+/// The lower triangle of an m × m × m grid's 27-point stencil with 3 coupled DOFs per node (as an
+/// elasticity Hessian on tets), diagonally dominant: large enough that CHOLMOD's ordering tries
+/// METIS beside AMD.
+SparseMatrix grid_stencil_lower(int m) {
+  auto node = [m](int i, int j, int k) { return static_cast<Index>((k * m + j) * m + i); };
+  std::vector<Eigen::Triplet<double, Index>> t;
+  for (int k = 0; k < m; ++k)
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i)
+        for (int dk = -1; dk <= 1; ++dk)
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) {
+              const int a = i + di, b = j + dj, c = k + dk;
+              if (a < 0 || b < 0 || c < 0 || a >= m || b >= m || c >= m) continue;
+              const Index u = node(i, j, k), v = node(a, b, c);
+              if (v > u) continue;
+              for (int p = 0; p < 3; ++p)
+                for (int q = 0; q < 3; ++q) {
+                  const Index row = 3 * u + p, col = 3 * v + q;
+                  if (col > row) continue;
+                  t.emplace_back(row, col, row == col ? 100.0 : -1.0 / (1 + p + q));
+                }
+            }
+  const Index n = 3 * static_cast<Index>(m) * m * m;
+  SparseMatrix L(n, n);
+  L.setFromTriplets(t.begin(), t.end());
+  L.makeCompressed();
+  return L;
+}
+
+}  // namespace
+
+TEST_CASE("SparseCholesky: CHOLMOD analyses running on several threads at once give the bits of one run alone") {
+  const SparseMatrix A = grid_stencil_lower(12);
+  const Vector b = Vector::LinSpaced(A.rows(), 1.0, 2.0);
+  Vector alone;
+  {
+    SparseCholesky c;
+    REQUIRE(c.compute(A) == LinearSolverStatus::kSuccess);
+    REQUIRE(c.solve(b, alone) == LinearSolverStatus::kSuccess);
+  }
+  constexpr int kThreads = 4, kRounds = 4;
+  int differing = 0;
+  for (int round = 0; round < kRounds; ++round) {
+    std::vector<Vector> x(kThreads);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t)
+      threads.emplace_back([&, t] {
+        SparseCholesky c;
+        if (c.compute(A) == LinearSolverStatus::kSuccess) c.solve(b, x[t]);
+      });
+    for (auto& th : threads) th.join();
+    for (const Vector& xt : x) differing += !(xt.size() == alone.size() && (xt.array() == alone.array()).all());
+  }
+  CHECK(differing == 0);
+}
