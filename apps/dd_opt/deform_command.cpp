@@ -45,6 +45,10 @@ struct DeformArgs {
   int threads = 0;
   int subdomains = 4;
   double mu = 1.0, lambda = 1.0;
+  std::string handle_strategy = "penalty";
+  double penalty_weight = DeformOptions{}.penalty_weight;
+  double penalty_growth = DeformOptions{}.penalty_growth;
+  int max_penalty_stages = DeformOptions{}.max_penalty_stages;
   std::string bcqn_cure = "on";
   std::string bcqn_blend = "adaptive";
   bool quiet = false;
@@ -117,6 +121,14 @@ int run_deform(const DeformArgs& a) {
   options.tolerance = a.tolerance;
   options.increment_tolerance = std::max(a.increment_tolerance, a.tolerance);
   options.max_iterations = a.max_iterations;
+  const auto strategy = parse_handle_strategy(a.handle_strategy);
+  if (!strategy)
+    throw DeformError("unknown --handle-strategy \"" + a.handle_strategy + "\" (known: " +
+                      join_names(handle_strategy_names()) + ")");
+  options.handle_strategy = *strategy;
+  options.penalty_weight = a.penalty_weight;
+  options.penalty_growth = a.penalty_growth;
+  options.max_penalty_stages = a.max_penalty_stages;
   options.subdomains = a.subdomains;
   options.mu = a.mu;
   options.bcqn_cure = parse_bcqn_cure(a.bcqn_cure);
@@ -148,9 +160,13 @@ int run_deform(const DeformArgs& a) {
                  (long long)handles.size(), std::string(to_string(options.energy)).c_str(), a.method.c_str());
   if (!a.quiet)
     options.on_increment = [](const IncrementReport& r) {
-      std::fprintf(stderr, "increment %d (%.4g of the way%s): %s\n", r.increment, r.fraction,
-                   r.halvings ? (", halved " + std::to_string(r.halvings) + "x").c_str() : "",
-                   r.summary->brief_report().c_str());
+      if (r.penalty_stage > 0)
+        std::fprintf(stderr, "penalty stage %d (handle weight %.4g): %s\n", r.penalty_stage, r.penalty_weight,
+                     r.summary->brief_report().c_str());
+      else
+        std::fprintf(stderr, "increment %d (%.4g of the way%s): %s\n", r.increment, r.fraction,
+                     r.halvings ? (", halved " + std::to_string(r.halvings) + "x").c_str() : "",
+                     r.summary->brief_report().c_str());
     };
   const DeformResult result = dd_opt::deform::deform(m.vertices, m.elements, handles, options);
 
@@ -181,10 +197,10 @@ int run_deform(const DeformArgs& a) {
 #ifdef DD_OPT_HAVE_RENDER
   if (!a.no_picture) write_picture(out / "deform.png", m, result.positions);
 #endif
-  std::printf("method %s: %s, energy %.10g (%.6g per unit measure), %d iterations, %d increments, %lld flipped, "
-              "%.3f s\n",
+  std::printf("method %s: %s, energy %.10g (%.6g per unit measure), %d iterations, %d penalty stages, "
+              "%d increments, %lld flipped, %.3f s\n",
               result.method.c_str(), result.converged ? "converged to the CN target" : "NOT converged",
-              result.energy, result.energy_per_measure, result.iterations, result.increments,
+              result.energy, result.energy_per_measure, result.iterations, result.penalty_stages, result.increments,
               (long long)result.flipped, result.time_s);
   std::printf("outputs in %s (summary.json, deformed.obj%s%s)\n", out.string().c_str(), d == 3 ? ", deformed.vtu" : "",
 #ifdef DD_OPT_HAVE_RENDER
@@ -217,6 +233,17 @@ void add_deform_command(CLI::App& app) {
   cmd->add_option("--tol", args.tolerance, "characteristic-norm tolerance of the final solve")->default_val(1e-3);
   cmd->add_option("--increment-tol", args.increment_tolerance, "CN tolerance of intermediate increments")
       ->default_val(1e-2);
+  cmd->add_option("--handle-strategy", args.handle_strategy,
+                  "how the handles reach their targets when going straight there inverts an element: penalty "
+                  "(soft handles, stiffened per stage) or increments")
+      ->default_val("penalty");
+  cmd->add_option("--penalty-weight", args.penalty_weight, "penalty: the first stage's handle weight, relative to "
+                  "the handle vertex's rest stiffness")
+      ->default_val(DeformOptions{}.penalty_weight);
+  cmd->add_option("--penalty-growth", args.penalty_growth, "penalty: the weight's factor per stage")
+      ->default_val(DeformOptions{}.penalty_growth);
+  cmd->add_option("--penalty-stages", args.max_penalty_stages, "penalty: the most stages before increments take over")
+      ->default_val(DeformOptions{}.max_penalty_stages);
   cmd->add_option("--max-iterations", args.max_iterations, "iteration cap per solve")->check(CLI::PositiveNumber);
   cmd->add_option("--threads", args.threads, "worker threads (default: all cores)")->check(CLI::PositiveNumber);
   cmd->add_option("--subdomains", args.subdomains, "subdomains of dot, lbfgs-jh, gsdd")->check(CLI::PositiveNumber);

@@ -153,9 +153,10 @@ py::tuple uv_map(py::handle V, py::handle F, const std::string& energy, const st
 
 py::tuple deform_mesh(py::handle V, py::handle elements, py::handle handles, py::handle targets,
                       const std::string& energy, const std::string& method, double tolerance,
-                      double increment_tolerance, int max_iterations, int max_halvings, int subdomains, int history,
-                      double mu, double lambda, bool bcqn_cure, const std::string& bcqn_blend, int threads,
-                      py::object callback) {
+                      double increment_tolerance, int max_iterations, int max_halvings,
+                      const std::string& handle_strategy, double penalty_weight, double penalty_growth,
+                      int max_penalty_stages, int subdomains, int history, double mu, double lambda, bool bcqn_cure,
+                      const std::string& bcqn_blend, int threads, py::object callback) {
   const Eigen::MatrixXd rest = real_matrix(V, "V", -1, -1);
   const int d = static_cast<int>(rest.cols());
   if (d != 2 && d != 3) throw py::value_error("V must have 2 or 3 columns, got " + std::to_string(d));
@@ -176,6 +177,16 @@ py::tuple deform_mesh(py::handle V, py::handle elements, py::handle handles, py:
   o.increment_tolerance = increment_tolerance;
   o.max_iterations = max_iterations;
   o.max_halvings = max_halvings;
+  const auto strategy = deform::parse_handle_strategy(handle_strategy);
+  if (!strategy) {
+    std::string known;
+    for (auto n : deform::handle_strategy_names()) known += (known.empty() ? "" : ", ") + std::string(n);
+    throw py::value_error("unknown handle_strategy \"" + handle_strategy + "\" (known: " + known + ")");
+  }
+  o.handle_strategy = *strategy;
+  o.penalty_weight = penalty_weight;
+  o.penalty_growth = penalty_growth;
+  o.max_penalty_stages = max_penalty_stages;
   o.subdomains = subdomains;
   o.history = history;
   o.mu = mu;
@@ -183,10 +194,10 @@ py::tuple deform_mesh(py::handle V, py::handle elements, py::handle handles, py:
   o.bcqn_cure = bcqn_cure;
   o.bcqn_blend = parse_blend(bcqn_blend);
   IterationHook hook(std::move(callback));
-  o.on_iteration = [&](int increment, const IterationRecord& r, Index flipped) {
+  o.on_iteration = [&](int solve, const IterationRecord& r, Index flipped) {
     return hook([&] {
       nlohmann::json j = to_json(r);
-      j["increment"] = increment;
+      j["solve"] = solve;
       j["flipped"] = flipped;
       return j;
     });
@@ -538,6 +549,9 @@ threads (for the whole process) while this call runs.)");
         "method"_a = deform_defaults.method, "tolerance"_a = deform_defaults.tolerance,
         "increment_tolerance"_a = deform_defaults.increment_tolerance,
         "max_iterations"_a = deform_defaults.max_iterations, "max_halvings"_a = deform_defaults.max_halvings,
+        "handle_strategy"_a = std::string(to_string(deform_defaults.handle_strategy)),
+        "penalty_weight"_a = deform_defaults.penalty_weight, "penalty_growth"_a = deform_defaults.penalty_growth,
+        "max_penalty_stages"_a = deform_defaults.max_penalty_stages,
         "subdomains"_a = deform_defaults.subdomains, "history"_a = deform_defaults.history, "mu"_a = deform_defaults.mu,
         "lambda_"_a = deform_defaults.lambda, "bcqn_cure"_a = deform_defaults.bcqn_cure,
         "bcqn_blend"_a = to_string(deform_defaults.bcqn_blend), "threads"_a = 0, "callback"_a = py::none(),
@@ -546,10 +560,12 @@ threads (for the whole process) while this call runs.)");
 V (n, d) float64 is the rest shape (d = 2: triangles, elements (m, 3); d = 3: tets, (m, 4)), every
 element positively oriented. handles (k,) are vertex indices and targets (k, d) their prescribed
 positions. energy is "sd" (symmetric Dirichlet), "arap" or "neo-hookean" (with Lame parameters mu
-and lambda_); no iterate inverts an element. The handles move in increments when going straight to
-the targets would invert one. The other keywords are dd_opt::deform::DeformOptions' fields.
-callback(record) gets each iteration's record with its "increment" and "flipped" count; returning
-False stops.)");
+and lambda_); no iterate inverts an element. When going straight to the targets would invert one,
+handle_strategy "penalty" first pulls the freed handles with springs stiffened per stage
+(penalty_weight, penalty_growth, max_penalty_stages), "increments" moves them part of the way per
+solve. The other keywords are dd_opt::deform::DeformOptions' fields. callback(record) gets each
+iteration's record with its "solve" number (penalty stages and increments together) and "flipped"
+count; returning False stops.)");
 
   py::class_<PySimulation>(m, "Simulation", R"(An elastodynamics simulation (backward Euler, one minimization per frame).
 

@@ -55,13 +55,25 @@ def test_deform_callback_receives_increment_and_flips_and_can_stop():
     seen = []
 
     def watch(record):
-        seen.append((record["increment"], record["flipped"]))
+        seen.append((record["solve"], record["flipped"]))
         return False
 
     X, s = dd_opt.deform(V, F, np.concatenate([fixed, handles]),
                          np.vstack([V[fixed], V[handles] + [0.3, 0.0]]), method="pn", callback=watch)
     assert seen == [(1, 0)]
     assert s["termination"] == "user_abort" and not s["converged"]
+
+
+def test_penalty_and_increments_reach_the_same_gecko_minimum():
+    V, F = dd_opt.read_mesh(PROJECT_DATA / "gecko.obj", dim=2)
+    handles, targets = read_handles(PROJECT_DATA / "gecko_constraints.txt")
+    runs = {st: dd_opt.deform(V, F, handles, targets, method="pn", tolerance=1e-6, handle_strategy=st)
+            for st in ("penalty", "increments")}
+    (Xp, sp), (Xi, si) = runs["penalty"], runs["increments"]
+    assert sp["converged"] and si["converged"]
+    assert sp["penalty_stages"] >= 1 and si["penalty_stages"] == 0
+    assert sp["max_flipped_at_any_iterate"] == 0 and np.array_equal(Xp[handles], targets)
+    assert abs(sp["energy"] - si["energy"]) <= 1e-8 * si["energy"]
 
 
 def test_deform_errors_name_the_cause():
@@ -74,3 +86,7 @@ def test_deform_errors_name_the_cause():
         dd_opt.deform(V, F, np.array([0]), np.zeros((1, 2)), energy="rubber")
     with pytest.raises(ValueError, match="elements must have shape"):
         dd_opt.deform(V, np.zeros((2, 4), dtype=np.int64), np.array([0]), np.zeros((1, 2)))
+    with pytest.raises(ValueError, match='unknown handle_strategy "springs"'):
+        dd_opt.deform(V, F, np.array([0]), np.zeros((1, 2)), handle_strategy="springs")
+    with pytest.raises(ValueError, match="penalty_growth is used only by handle_strategy penalty"):
+        dd_opt.deform(V, F, np.array([0]), np.zeros((1, 2)), handle_strategy="increments", penalty_growth=2.0)

@@ -1,5 +1,5 @@
 // problems/deform: handle files and their errors, slab rules and presets, the injective
-// increments, the gecko benchmark (DOT vs PN, no flipped triangle at any iterate), and a 3D
+// increments and penalty stages, the gecko benchmark (DOT vs PN, no flipped triangle at any iterate), and a 3D
 // twist of a tet bar to the CN target without an inverted tet.
 #include "dd_opt/deform/deform.hpp"
 #include "dd_opt/mesh/obj.hpp"
@@ -164,6 +164,23 @@ TEST_CASE("deform: bad handles, methods, energies and options are clear errors")
   o.method = "pn";
   o.bcqn_blend = dd_opt::BcqnBlend::kSobolev;  // BCQN's switches are refused for another method
   CHECK_THROWS_WITH_AS(deform(V, F, h, o), doctest::Contains("method \"pn\" does not use bcqn"), DeformError);
+  // The penalty stages' options: out of range, or set while another strategy is chosen.
+  auto refused = [&](auto change, const char* message) {
+    DeformOptions bad;
+    change(bad);
+    CHECK_THROWS_WITH_AS(deform(V, F, h, bad), doctest::Contains(message), DeformError);
+  };
+  refused([](DeformOptions& b) { b.penalty_weight = 0.0; }, "penalty_weight must be finite and > 0");
+  refused([](DeformOptions& b) { b.penalty_growth = 1.0; }, "penalty_growth must be finite and > 1");
+  refused([](DeformOptions& b) { b.max_penalty_stages = 0; }, "max_penalty_stages must be >= 1");
+  refused(
+      [](DeformOptions& b) {
+        b.handle_strategy = HandleStrategy::kIncrements;
+        b.penalty_growth = 4.0;
+      },
+      "penalty_growth is used only by handle_strategy penalty");
+  CHECK(parse_handle_strategy("increments") == HandleStrategy::kIncrements);
+  CHECK(!parse_handle_strategy("springs"));
   CHECK(!parse_energy("dirichlet"));
   CHECK(parse_energy("neo-hookean") == EnergyKind::kNeoHookean);
 }
@@ -215,6 +232,13 @@ TEST_CASE("deform: meshes and handle targets too large or too small for doubles 
     DeformOptions o;
     o.method = method;
     o.subdomains = 2;
+    // Soft handles that far away: the penalty term overflows at the start of its first stage.
+    CHECK(error_of(V, F, handles_from_rules(V, rules("x max 0.05 translate 0 -1e200")), o) ==
+          "penalty stage 1 (handle weight 1): the " + method +
+              " solve hit a non-finite value (the energy at the starting point is not finite (inf)); the handle "
+              "targets are up to 1e+200 from their rest positions, 9.70143e+199 times the mesh's bounding-box "
+              "diagonal");
+    o.handle_strategy = HandleStrategy::kIncrements;
     CHECK(error_of(V, F, handles_from_rules(V, rules("x max 0.05 translate 0 -1e200")), o) ==
           "cannot move the handles without inverting elements: from 0 of the way, an increment of 9.53674e-07 "
           "still inverts elements; the handle targets are up to 1e+200 from their rest positions, 9.70143e+199 "
@@ -252,9 +276,11 @@ TEST_CASE("increments: a handle rotation that inverts its neighbours when applie
     Index iterates = 0;
     DeformOptions o = checked_options("pn", &iterates);
     o.energy = energy;
+    o.handle_strategy = HandleStrategy::kIncrements;
     const DeformResult r = deform(V, F, h, o);
     INFO(r.to_json().dump(1));
     CHECK(r.converged);
+    CHECK(r.penalty_stages == 0);
     CHECK(r.increments > 1);
     CHECK(r.flipped == 0);
     CHECK(r.max_flipped == 0);
@@ -262,6 +288,76 @@ TEST_CASE("increments: a handle rotation that inverts its neighbours when applie
     CHECK(r.fractions.back() == 1.0);
     for (Index k = 0; k < h.size(); ++k) CHECK((r.positions.row(h.vertices[k]) - h.targets.row(k)).norm() == 0.0);
   }
+}
+
+TEST_CASE("penalty stages: the rotated column reaches the increments' minimum, handles exactly on target, no flip") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(16, 2, 1.0 / 16, V, F);
+  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+  for (EnergyKind energy : {EnergyKind::kSymmetricDirichlet, EnergyKind::kNeoHookean}) {
+    CAPTURE(to_string(energy));
+    double energies[2];
+    for (const HandleStrategy strategy : {HandleStrategy::kIncrements, HandleStrategy::kPenalty}) {
+      CAPTURE(to_string(strategy));
+      Index iterates = 0;
+      DeformOptions o = checked_options("pn", &iterates);
+      o.energy = energy;
+      o.tolerance = 1e-8;
+      o.handle_strategy = strategy;
+      const DeformResult r = deform(V, F, h, o);
+      INFO(r.to_json().dump(1));
+      CHECK(r.converged);
+      CHECK(r.flipped == 0);
+      CHECK(r.max_flipped == 0);
+      CHECK(iterates == r.iterations);
+      CHECK((r.penalty_stages > 0) == (strategy == HandleStrategy::kPenalty));
+      CHECK(r.solves.size() == static_cast<size_t>(r.penalty_stages + r.increments));
+      CHECK(r.to_json()["solves"].size() == r.solves.size());
+      for (Index k = 0; k < h.size(); ++k) CHECK((r.positions.row(h.vertices[k]) - h.targets.row(k)).norm() == 0.0);
+      energies[strategy == HandleStrategy::kPenalty] = r.energy;
+    }
+    CHECK(std::abs(energies[1] - energies[0]) <= 1e-9 * energies[0]);
+  }
+}
+
+TEST_CASE("penalty stages: when they run out, the increments move the handles on from where the last left them") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(16, 2, 1.0 / 16, V, F);
+  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+  Index iterates = 0;
+  DeformOptions o = checked_options("pn", &iterates);
+  o.penalty_weight = 1e-4;  // springs too weak to move the handles far
+  o.max_penalty_stages = 1;
+  const DeformResult r = deform(V, F, h, o);
+  INFO(r.to_json().dump(1));
+  CHECK(r.converged);
+  CHECK(r.penalty_stages == 1);
+  CHECK(r.increments > 1);
+  CHECK(r.max_handle_distance > 0.0);
+  CHECK(r.max_flipped == 0);
+  for (Index k = 0; k < h.size(); ++k) CHECK((r.positions.row(h.vertices[k]) - h.targets.row(k)).norm() == 0.0);
+}
+
+TEST_CASE("penalty strategy: handles that can go straight to their targets give the increments' bits") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(8, 4, 0.125, V, F);
+  const Handles h = handles_from_rules(V, script_rules("stretch", 0.3, 0.02, 2, V));
+  DeformResult r[2];
+  for (const HandleStrategy strategy : {HandleStrategy::kIncrements, HandleStrategy::kPenalty}) {
+    DeformOptions o;
+    o.method = "dot";
+    o.subdomains = 2;
+    o.handle_strategy = strategy;
+    r[strategy == HandleStrategy::kPenalty] = deform(V, F, h, o);
+  }
+  REQUIRE(r[0].converged);
+  CHECK(r[1].penalty_stages == 0);
+  CHECK(r[1].increments == 1);
+  CHECK(r[1].iterations == r[0].iterations);
+  CHECK((r[1].positions.array() == r[0].positions.array()).all());
 }
 
 // The gecko's methods compared at CN 1e-5, not the default 1e-3, so that agreement to 1e-6 (they

@@ -11,6 +11,7 @@
 #include <charconv>
 #include <cmath>
 #include <string>
+#include <utility>
 
 namespace dd_opt::deform {
 
@@ -22,6 +23,7 @@ std::vector<std::string> method_names_2d();
 
 namespace {
 constexpr std::array<std::string_view, 3> kEnergyNames = {"sd", "arap", "neo-hookean"};
+constexpr std::array<std::string_view, 2> kHandleStrategyNames = {"penalty", "increments"};
 
 std::string shortest(double v) {
   char buf[64];
@@ -68,6 +70,18 @@ std::string_view to_string(EnergyKind kind) {
 
 std::span<const std::string_view> energy_names() { return kEnergyNames; }
 
+std::optional<HandleStrategy> parse_handle_strategy(std::string_view name) {
+  if (name == kHandleStrategyNames[0]) return HandleStrategy::kPenalty;
+  if (name == kHandleStrategyNames[1]) return HandleStrategy::kIncrements;
+  return std::nullopt;
+}
+
+std::string_view to_string(HandleStrategy strategy) {
+  return kHandleStrategyNames[strategy == HandleStrategy::kPenalty ? 0 : 1];
+}
+
+std::span<const std::string_view> handle_strategy_names() { return kHandleStrategyNames; }
+
 std::vector<std::string> method_names() { return detail::method_names_2d(); }
 
 bool DeformOptions::validate(std::string* error) const {
@@ -82,6 +96,17 @@ bool DeformOptions::validate(std::string* error) const {
   if (max_halvings < 0 || max_halvings > 60) return fail("max_halvings must be in [0, 60]");
   if (subdomains < 1) return fail("subdomains must be >= 1");
   if (history < 1) return fail("history must be >= 1");
+  if (handle_strategy == HandleStrategy::kPenalty) {
+    if (!(penalty_weight > 0.0) || !std::isfinite(penalty_weight)) return fail("penalty_weight must be finite and > 0");
+    if (!(penalty_growth > 1.0) || !std::isfinite(penalty_growth)) return fail("penalty_growth must be finite and > 1");
+    if (max_penalty_stages < 1) return fail("max_penalty_stages must be >= 1");
+  } else {
+    const DeformOptions defaults;
+    for (auto [name, changed] : {std::pair{"penalty_weight", penalty_weight != defaults.penalty_weight},
+                                 std::pair{"penalty_growth", penalty_growth != defaults.penalty_growth},
+                                 std::pair{"max_penalty_stages", max_penalty_stages != defaults.max_penalty_stages}})
+      if (changed) return fail(std::string(name) + " is used only by handle_strategy penalty");
+  }
   if (energy == EnergyKind::kNeoHookean &&
       (!(mu > 0.0) || !std::isfinite(mu) || !(lambda >= 0.0) || !std::isfinite(lambda)))
     return fail("neo-Hookean needs finite mu > 0 and lambda >= 0");
@@ -125,11 +150,15 @@ nlohmann::json DeformResult::to_json() const {
   nlohmann::json inc = nlohmann::json::array();
   for (std::size_t k = 0; k < solves.size(); ++k) {
     nlohmann::json j = dd_opt::to_json(solves[k], false);
-    j["fraction"] = fractions[k];
+    if (k < penalty_weights.size())
+      j["penalty_weight"] = penalty_weights[k];
+    else
+      j["fraction"] = fractions[k - penalty_weights.size()];
     inc.push_back(std::move(j));
   }
   return nlohmann::json{{"method", method},
                         {"energy_name", energy_name},
+                        {"handle_strategy", handle_strategy},
                         {"energy", energy},
                         {"energy_per_measure", energy_per_measure},
                         {"rest_measure", rest_measure},
@@ -137,6 +166,8 @@ nlohmann::json DeformResult::to_json() const {
                         {"max_flipped_at_any_iterate", max_flipped},
                         {"iterations", iterations},
                         {"increments", increments},
+                        {"penalty_stages", penalty_stages},
+                        {"max_handle_distance", max_handle_distance},
                         {"converged", converged},
                         {"termination", termination},
                         {"gradient_norm", gradient_norm},

@@ -4,6 +4,7 @@
 
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
+#include "dd_opt/energy/nodal_quadratic.hpp"
 #include "dd_opt/deform/deform.hpp"
 #include "dd_opt/isotropic/distortion_models.hpp"
 #include "dd_opt/isotropic/elasticity_models.hpp"
@@ -122,7 +123,8 @@ template <int d>
 DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& elements, const Handles& handles,
                           const DeformOptions& options) {
   using Energy = isotropic::SimplexEnergy<DeformModel, d>;
-  using Objective = ElementObjective<Energy>;
+  // The energy, and the handles' soft term of the penalty stages (weight 0 otherwise: skipped).
+  using Objective = ElementObjective<Energy, NodalQuadratic<d>>;
   const auto start = std::chrono::steady_clock::now();
   const Index n = static_cast<Index>(rest.rows());
 
@@ -131,14 +133,19 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   if (options.energy == EnergyKind::kNeoHookean) model.nh = isotropic::NeoHookean(options.mu, options.lambda);
   Energy energy(rest, elements, model);
   if (options.method == "slim") energy.set_hessian_projection(isotropic::Projection::kSlim);  // isotropic/slim.hpp
-  Objective objective(n, std::move(energy));
-  std::vector<std::uint8_t> mask(static_cast<size_t>(n) * d, 0);
+  Vector handle_targets = Vector::Zero(static_cast<Eigen::Index>(n) * d);
+  for (Index k = 0; k < handles.size(); ++k)
+    handle_targets.segment<d>(handles.vertices[static_cast<size_t>(k)] * d) = handles.targets.row(k).transpose();
+  Objective objective(n, std::move(energy),
+                      NodalQuadratic<d>(std::vector<double>(static_cast<size_t>(n), 0.0), std::move(handle_targets)));
+  objective.set_weight(1, 0.0);
+  std::vector<std::uint8_t> handle_mask(static_cast<size_t>(n) * d, 0);
   std::vector<char> node_fixed(static_cast<size_t>(n), 0);
   for (Index v : handles.vertices) {
     node_fixed[v] = 1;
-    for (int k = 0; k < d; ++k) mask[static_cast<size_t>(v) * d + k] = 1;
+    for (int k = 0; k < d; ++k) handle_mask[static_cast<size_t>(v) * d + k] = 1;
   }
-  objective.set_fixed_dofs(mask);
+  objective.set_fixed_dofs(handle_mask);
 
   CharacteristicNormInputs cn;
   cn.tolerance = options.tolerance;
@@ -154,7 +161,7 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   check_cn_target(cn, options.increment_tolerance, increment_target, "increment_tolerance");
 
   DeformResult result;
-  int increment = 0;
+  int solve_number = 0;
   bool aborted = false;
   const auto registry = deform_registry<Objective>();
   try {
@@ -172,7 +179,7 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   context.options.callback = [&](const IterationRecord& rec, const Vector& x) {
     const Index flipped = count_flipped_dofs<d>(x, elements);
     result.max_flipped = std::max(result.max_flipped, flipped);
-    if (options.on_iteration && !options.on_iteration(increment, rec, flipped)) {
+    if (options.on_iteration && !options.on_iteration(solve_number, rec, flipped)) {
       aborted = true;
       return CallbackResult::kAbort;
     }
@@ -180,11 +187,13 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   };
   context.incidence = incidence_of(objective.template term<0>(), n);
   context.parts = PartCount{options.subdomains, 0};
+  // The constant matrix of lbfgs-pd, aqp and bcqn: κL, with 1 on the diagonal of fixed handles,
+  // or with the penalty's weights added there in a penalty stage.
+  const double kappa = model.proxy_stiffness();
   SparseMatrix proxy = isotropic::rest_laplacian(objective.template term<0>(), n, &node_fixed);
-  proxy *= model.proxy_stiffness();
+  proxy *= kappa;
   for (Index v = 0; v < n; ++v)
     if (node_fixed[v]) proxy.coeffRef(v, v) = 1.0;
-  context.constant_matrix = std::move(proxy);
   context.constant_matrix_components = d;
   // BCQN's choices go to the registry as given, which refuses them for another method.
   context.bcqn.cure = options.bcqn_cure;
@@ -193,23 +202,81 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
     double measure = 0.0;
     for (Index e = 0; e < objective.template term<0>().num_elements(); ++e)
       measure += objective.template term<0>().rest_volume(e);
-    // proxy = s · Σ wₑGₑGₑᵀ = (s/2) · BCQN's 2L, s the model's proxy stiffness.
-    context.bcqn.blend_scale = bcqn_blend_scale(*context.constant_matrix, model.proxy_stiffness() / 2.0, measure, d);
+    // proxy = s · Σ wₑGₑGₑᵀ = (s/2) · BCQN's 2L, s the model's proxy stiffness. The elastic part
+    // sets the scale in penalty stages too.
+    context.bcqn.blend_scale = bcqn_blend_scale(proxy, kappa / 2.0, measure, d);
   }
-  auto method = registry.create(options.method, context);
+  context.constant_matrix = std::move(proxy);
 
-  // Increments: see deform.hpp.
   Eigen::VectorXd x(static_cast<Eigen::Index>(n) * d);
   for (Index v = 0; v < n; ++v) x.segment<d>(v * d) = rest.row(v).transpose();
+  // The handles' positions the increments start from: rest, or where the penalty stages left them.
+  Eigen::MatrixXd from(handles.size(), d);
+  for (Index k = 0; k < handles.size(); ++k) from.row(k) = rest.row(handles.vertices[static_cast<size_t>(k)]);
   auto place_handles = [&](Eigen::VectorXd& y, double s) {
     for (Index k = 0; k < handles.size(); ++k) {
       const Index v = handles.vertices[static_cast<size_t>(k)];
       for (int c = 0; c < d; ++c)  // s = 1 exactly: the targets themselves, not rounded interpolants
-        y[v * d + c] = s >= 1.0 ? handles.targets(k, c) : rest(v, c) + s * (handles.targets(k, c) - rest(v, c));
+        y[v * d + c] = s >= 1.0 ? handles.targets(k, c) : from(k, c) + s * (handles.targets(k, c) - from(k, c));
     }
   };
-  double s = 0.0, length = 1.0;
+  auto targets_injective_from = [&](const Eigen::VectorXd& y) {
+    Eigen::VectorXd trial = y;
+    place_handles(trial, 1.0);
+    return count_flipped_dofs<d>(trial, elements) == 0;
+  };
   SolverSummary last;
+  // A solve that cannot go on (not one that failed to converge): its point is not a result, and
+  // no later solve may start from it.
+  auto check_solve = [&](const std::string& what) {
+    if (last.termination == TerminationType::kNonFiniteValue)
+      throw DeformError(what + ": the " + options.method + " solve hit a non-finite value (" + last.message + ")" +
+                        handle_distance_note(rest, handles));
+    if (!last.usable()) throw DeformError("method \"" + options.method + "\": " + last.message);
+  };
+
+  // Penalty stages (see deform.hpp): handles free, on springs ρ ω_h toward their targets.
+  if (options.handle_strategy == HandleStrategy::kPenalty && !targets_injective_from(x)) {
+    const SparseMatrix laplacian = isotropic::rest_laplacian(objective.template term<0>(), n) * kappa;
+    auto& springs = objective.template term<1>();
+    for (Index v : handles.vertices) springs.weights()[static_cast<size_t>(v)] = laplacian.coeff(v, v);
+    objective.set_fixed_dofs(std::vector<std::uint8_t>(handle_mask.size(), 0));
+    MethodContext<Objective> stage_context = context;
+    double rho = options.penalty_weight;
+    for (int stage = 1; stage <= options.max_penalty_stages && !aborted; ++stage, rho *= options.penalty_growth) {
+      objective.set_weight(1, rho);
+      SparseMatrix stage_proxy = laplacian;
+      for (Index v : handles.vertices) stage_proxy.coeffRef(v, v) += rho * springs.weights()[static_cast<size_t>(v)];
+      stage_context.constant_matrix = std::move(stage_proxy);
+      auto stage_method = registry.create(options.method, stage_context);
+      StoppingCriteria stopping;
+      stopping.gradient_tolerance = increment_target;
+      stopping.max_iterations = options.max_iterations;
+      stopping.min_iterations = 0;
+      stage_method->set_stopping(stopping);
+      ++solve_number;
+      last = stage_method->solve(x);
+      check_solve("penalty stage " + std::to_string(stage) + " (handle weight " + fmt_g(rho) + ")");
+      result.iterations += last.iterations;
+      result.penalty_weights.push_back(rho);
+      if (options.on_increment) options.on_increment(IncrementReport{0, 0.0, 0, stage, rho, &last});
+      result.solves.push_back(last);
+      if (targets_injective_from(x)) break;
+    }
+    result.penalty_stages = static_cast<int>(result.penalty_weights.size());
+    objective.set_weight(1, 0.0);
+    objective.set_fixed_dofs(handle_mask);
+    for (Index k = 0; k < handles.size(); ++k) {
+      const Index v = handles.vertices[static_cast<size_t>(k)];
+      from.row(k) = x.segment<d>(v * d).transpose();
+      result.max_handle_distance = std::max(result.max_handle_distance, (from.row(k) - handles.targets.row(k)).norm());
+    }
+  }
+
+  // Increments (see deform.hpp) from `from`, the last one with the handles on their targets.
+  auto method = registry.create(options.method, context);
+  double s = 0.0, length = 1.0;
+  int increment = 0;
   while (s < 1.0 && !aborted) {
     int halvings = 0;
     Eigen::VectorXd trial = x;
@@ -221,30 +288,27 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
       if (count_flipped_dofs<d>(trial, elements) == 0) break;
       if (length * 0.5 < std::ldexp(1.0, -options.max_halvings))
         throw DeformError("cannot move the handles without inverting elements: from " + fmt_g(s) +
-                          " of the way, an increment of " + fmt_g(length) + " still inverts elements" +
+                          " of the way" + (result.penalty_stages ? " (after the penalty stages)" : "") +
+                          ", an increment of " + fmt_g(length) + " still inverts elements" +
                           handle_distance_note(rest, handles));
       length *= 0.5;
       ++halvings;
     }
     ++increment;
+    ++solve_number;
     StoppingCriteria stopping;
     stopping.gradient_tolerance = s_next >= 1.0 ? final_target : increment_target;
     stopping.max_iterations = options.max_iterations;
     stopping.min_iterations = 0;
     method->set_stopping(stopping);
     last = method->solve(trial);
-    // Not a solve that failed to converge but one that cannot go on: its point is not a result,
-    // and a later increment must not start from it.
-    if (last.termination == TerminationType::kNonFiniteValue)
-      throw DeformError("increment " + std::to_string(increment) + " (the handles " + fmt_g(s_next) +
-                        " of the way to their targets): the " + options.method + " solve hit a non-finite value (" +
-                        last.message + ")" + handle_distance_note(rest, handles));
-    if (!last.usable()) throw DeformError("method \"" + options.method + "\": " + last.message);
+    check_solve("increment " + std::to_string(increment) + " (the handles " + fmt_g(s_next) +
+                " of the way to their targets)");
     x = std::move(trial);
     s = s_next;
     result.iterations += last.iterations;
     result.fractions.push_back(s);
-    if (options.on_increment) options.on_increment(IncrementReport{increment, s, halvings, &last});
+    if (options.on_increment) options.on_increment(IncrementReport{increment, s, halvings, 0, 0.0, &last});
     result.solves.push_back(last);
     // An increment that needed no halving lets the next one be twice as long.
     if (halvings == 0) length = std::min(1.0, 2.0 * length);
@@ -264,6 +328,7 @@ DeformResult solve_deform(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& el
   result.termination = aborted ? "user_abort" : std::string(to_string(last.termination));
   result.method = options.method;
   result.energy_name = std::string(to_string(options.energy));
+  result.handle_strategy = std::string(to_string(options.handle_strategy));
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -17,13 +17,26 @@
 ///   the cubic for tets, isotropic/max_step.hpp), keeps every element positively oriented at
 ///   every iterate. (For ARAP, which is finite for inverted elements, this is a constraint, not
 ///   a barrier.)
-/// * **Injective start / increments.** The solve starts from the rest shape with the handles
-///   moved to fraction s of the way to their targets. s = 1 is tried first; if moving the
-///   handles that far (with the free vertices where the previous solve left them) inverts an
-///   element, the increment is halved until it does not (at most `max_halvings` times), that
-///   state is solved to `increment_tolerance`, and the next increment starts from there with
-///   the same length (twice that length when this one needed no halving). The last one (s = 1) is solved to `tolerance`. `DeformResult::increments`
-///   counts the solves (1 = the handles went straight to their targets).
+/// * **Reaching the targets** (`HandleStrategy`). Every iterate of every solve is injective, so
+///   each solve must start from an injective state. If the handles can be put on their targets
+///   with the free vertices at rest without inverting an element, that state is solved once.
+///   Otherwise:
+///   - `kPenalty` (default): the handles are freed and pulled toward their targets by the soft
+///     term ½ ρ Σ_h ω_h ‖x_h − t_h‖², ω_h = κ L_hh the handle vertex's own rest stiffness (κ the
+///     energy's rest stiffness, L the rest Laplacian). That is solved from the rest shape to
+///     `increment_tolerance`, ρ starting at `penalty_weight` and multiplied by `penalty_growth`
+///     after each stage, until the handles can be moved onto their targets from where the
+///     stage left them without inverting an element (at most `max_penalty_stages` stages).
+///     From there the increments below move the handles the rest of the way; usually the first
+///     increment already reaches the targets.
+///   - `kIncrements`: the handles move from rest by a fraction s of the way to their targets
+///     with the free vertices where the previous solve left them. s = 1 is tried first; if that
+///     inverts an element, the increment is halved until it does not (at most `max_halvings`
+///     times), that state is solved to `increment_tolerance`, and the next increment starts from
+///     there with the same length (twice that length when this one needed no halving).
+///   The last solve (handles on their targets, fixed) is solved to `tolerance`.
+///   `DeformResult::increments` counts the solves with fixed handles (1 = one solve there),
+///   `penalty_stages` the penalty solves before them.
 /// * **Stopping** (every method alike): DOT's characteristic norm with h = 1 (no inertia term),
 ///   ‖∇E_free‖₂ ≤ tol · ‖∂²Ψ/∂F²(I)‖_F · ‖ℓ‖₂ · √((n − n_handles)/n), ℓ_v the
 ///   total measure of the facets opposite v in its elements.
@@ -53,6 +66,14 @@ namespace dd_opt::deform {
 
 enum class EnergyKind { kSymmetricDirichlet, kArap, kNeoHookean };
 
+/// How the handles reach their targets when going straight there would invert an element (see
+/// the file comment).
+enum class HandleStrategy { kPenalty, kIncrements };
+/// Accepted names: "penalty", "increments".
+std::optional<HandleStrategy> parse_handle_strategy(std::string_view name);
+std::string_view to_string(HandleStrategy strategy);
+std::span<const std::string_view> handle_strategy_names();
+
 /// Accepted names: "sd" / "symmetric-dirichlet", "arap", "nh" / "neo-hookean".
 std::optional<EnergyKind> parse_energy(std::string_view name);
 std::string_view to_string(EnergyKind kind);
@@ -61,11 +82,14 @@ std::span<const std::string_view> energy_names();
 /// The methods `deform` accepts (the default registry's names, sorted).
 std::vector<std::string> method_names();
 
-/// Progress of one solve, for a caller that wants to report it.
+/// Progress of one solve, for a caller that wants to report it: a penalty stage
+/// (`penalty_weight` > 0) or an increment.
 struct IncrementReport {
-  int increment = 0;     ///< 1-based
-  double fraction = 0;   ///< s, the handles' fraction of the way to their targets
-  int halvings = 0;      ///< how often this increment's length was halved before it started injective
+  int increment = 0;          ///< 1-based among the increments (0 for a penalty stage)
+  double fraction = 0;        ///< s, the handles' fraction of the way to their targets (increments)
+  int halvings = 0;           ///< how often this increment's length was halved before it started injective
+  int penalty_stage = 0;      ///< 1-based among the penalty stages (0 for an increment)
+  double penalty_weight = 0;  ///< the stage's ρ (0 for an increment)
   const SolverSummary* summary = nullptr;
 };
 
@@ -76,6 +100,13 @@ struct DeformOptions {
   double increment_tolerance = 1e-2;  ///< CN tolerance of intermediate increments (≥ tolerance)
   int max_iterations = 20000;         ///< per solve
   int max_halvings = 20;              ///< increments are never shorter than 2^-max_halvings
+  HandleStrategy handle_strategy = HandleStrategy::kPenalty;
+  /// kPenalty only (refused by name with kIncrements unless at their defaults): the first
+  /// stage's ρ (> 0), its growth per stage (> 1), and the most stages before the increments
+  /// take over (≥ 1).
+  double penalty_weight = 1.0;
+  double penalty_growth = 10.0;
+  int max_penalty_stages = 12;
   int subdomains = 4;                 ///< dot, lbfgs-jh, gsdd
   int history = 5;                    ///< L-BFGS memory
   double mu = 1.0, lambda = 1.0;      ///< neo-Hookean Lamé parameters
@@ -83,9 +114,10 @@ struct DeformOptions {
   /// BCQN's scale from the rest Laplacian and the total rest measure.
   bool bcqn_cure = true;
   BcqnBlend bcqn_blend = BcqnBlend::kAdaptive;
-  /// Called after every iteration of every solve with the number of inverted elements
-  /// (det ≤ 0) at that iterate; return false to abort.
-  std::function<bool(int increment, const IterationRecord&, Index flipped)> on_iteration;
+  /// Called after every iteration of every solve with the solve's number (1-based, penalty
+  /// stages and increments together) and the number of inverted elements (det ≤ 0) at that
+  /// iterate; return false to abort.
+  std::function<bool(int solve, const IterationRecord&, Index flipped)> on_iteration;
   /// Called after every solve.
   std::function<void(const IncrementReport&)> on_increment;
 
@@ -99,15 +131,18 @@ struct DeformResult {
   double rest_measure = 0.0;
   Index flipped = 0;                ///< inverted elements at `positions`
   Index max_flipped = 0;            ///< the most inverted elements at any iterate of any solve
-  int iterations = 0;               ///< over all increments
-  int increments = 0;
+  int iterations = 0;               ///< over all solves
+  int increments = 0;               ///< solves with the handles fixed
+  int penalty_stages = 0;           ///< solves with the handles on springs, before the increments
   bool converged = false;           ///< the final solve met the CN target
   double gradient_norm = 0.0;       ///< of the final solve
   double cn_target = 0.0;           ///< the final solve's ‖g‖ target
   double time_s = 0.0;              ///< wall time of setup and all solves
-  std::string method, energy_name, termination;
-  std::vector<SolverSummary> solves;  ///< one per increment (records dropped)
+  std::string method, energy_name, handle_strategy, termination;
+  std::vector<SolverSummary> solves;  ///< one per solve, penalty stages first (records dropped)
+  std::vector<double> penalty_weights;  ///< ρ of each penalty stage
   std::vector<double> fractions;      ///< s of each increment
+  double max_handle_distance = 0.0;   ///< max ‖x_h − t_h‖ after the last penalty stage (0 without one)
 
   nlohmann::json to_json() const;
 };
