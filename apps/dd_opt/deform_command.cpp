@@ -38,8 +38,8 @@ struct DeformArgs {
   double handle_ratio = 0.02;
   std::string out;
   std::string energy = "sd";
-  std::string method = "dot";
-  double tolerance = 1e-3;
+  std::string method = DeformOptions{}.method;
+  double tolerance = DeformOptions{}.tolerance;
   double increment_tolerance = 1e-2;
   int max_iterations = 20000;
   int threads = 0;
@@ -229,8 +229,9 @@ void add_deform_command(CLI::App& app) {
   cmd->add_option("-o,--out", args.out, "output directory")->required();
   cmd->add_option("--energy", args.energy, "sd, arap or neo-hookean")->default_val("sd");
   cmd->add_option("--method", args.method, "solver: " + join_names(deform::method_names()))
-      ->default_val("dot");
-  cmd->add_option("--tol", args.tolerance, "characteristic-norm tolerance of the final solve")->default_val(1e-3);
+      ->default_val(DeformOptions{}.method);
+  cmd->add_option("--tol", args.tolerance, "characteristic-norm tolerance of the final solve")
+      ->default_val(DeformOptions{}.tolerance);
   cmd->add_option("--increment-tol", args.increment_tolerance, "CN tolerance of intermediate increments")
       ->default_val(1e-2);
   cmd->add_option("--handle-strategy", args.handle_strategy,

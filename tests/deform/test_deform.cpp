@@ -360,8 +360,9 @@ TEST_CASE("penalty strategy: handles that can go straight to their targets give 
   CHECK((r[1].positions.array() == r[0].positions.array()).all());
 }
 
-// The gecko's methods compared at CN 1e-5, not the default 1e-3, so that agreement to 1e-6 (they
-// agree to 5e-8 there: DOT 2536 iterations, PN 228) tells a wrong minimum from a loose stop.
+// The gecko's methods compared at CN 1e-5 (the default), so that agreement to 1e-6 (they agree to
+// 5e-7 there, after one penalty stage: DOT 280 iterations, BCQN 105, PN 9) tells a wrong minimum
+// from a loose stop.
 constexpr double kGeckoTolerance = 1e-5, kGeckoAgreement = 1e-6;
 
 TEST_CASE("gecko with its 60 constraints: DOT, PN and BCQN converge with no flipped triangle at any iterate, and agree") {

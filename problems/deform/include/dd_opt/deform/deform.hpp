@@ -40,7 +40,7 @@
 /// * **Stopping** (every method alike): DOT's characteristic norm with h = 1 (no inertia term),
 ///   ‖∇E_free‖₂ ≤ tol · ‖∂²Ψ/∂F²(I)‖_F · ‖ℓ‖₂ · √((n − n_handles)/n), ℓ_v the
 ///   total measure of the facets opposite v in its elements.
-/// * **Methods**: every name of `MethodRegistry::with_defaults()` (dot, pn, lbfgs, lbfgs-h,
+/// * **Methods**: every name of `MethodRegistry::with_defaults()` (pn, the default, dot, lbfgs, lbfgs-h,
 ///   lbfgs-hi, lbfgs-jh, lbfgs-pd, gsdd, aqp, bcqn) and `slim` (isotropic/slim.hpp: projected
 ///   Newton on SLIM's surrogate Hessian). `lbfgs-pd`, aqp and bcqn get the per-coordinate rest
 ///   Laplacian times the energy's rest stiffness κ (SD 8, ARAP 2, neo-Hookean 2μ + λ), with 1 on
@@ -95,8 +95,11 @@ struct IncrementReport {
 
 struct DeformOptions {
   EnergyKind energy = EnergyKind::kSymmetricDirichlet;
-  std::string method = "dot";
-  double tolerance = 1e-3;            ///< CN tolerance of the final solve
+  /// PN and 1e-5 by measurement: on the gecko, plate_hole and two twisted bars PN was the
+  /// fastest method, and CN 1e-5 the loosest tolerance that ended every method within 1e-6 of
+  /// the constrained minimum's energy (1e-3 left up to 3e-3).
+  std::string method = "pn";
+  double tolerance = 1e-5;            ///< CN tolerance of the final solve
   double increment_tolerance = 1e-2;  ///< CN tolerance of intermediate increments (≥ tolerance)
   int max_iterations = 20000;         ///< per solve
   int max_halvings = 20;              ///< increments are never shorter than 2^-max_halvings
