@@ -29,6 +29,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 
 namespace dd_opt::python {
@@ -151,6 +152,15 @@ py::tuple uv_map(py::handle V, py::handle F, const std::string& energy, const st
 
 // ---- Deformation -------------------------------------------------------------------------------
 
+/// `parse(name)`, or a ValueError naming the keyword and the accepted names.
+template <class Parse>
+auto parse_named(const char* keyword, const std::string& name, Parse parse, std::span<const std::string_view> names) {
+  if (const auto value = parse(name)) return *value;
+  std::string known;
+  for (auto n : names) known += (known.empty() ? "" : ", ") + std::string(n);
+  throw py::value_error("unknown " + std::string(keyword) + " \"" + name + "\" (known: " + known + ")");
+}
+
 py::tuple deform_mesh(py::handle V, py::handle elements, py::handle handles, py::handle targets,
                       const std::string& energy, const std::string& method, double tolerance,
                       double increment_tolerance, int max_iterations, int max_halvings,
@@ -165,25 +175,14 @@ py::tuple deform_mesh(py::handle V, py::handle elements, py::handle handles, py:
   h.vertices = index_vector(handles, "handles", -1, rest.rows());
   h.targets = real_matrix(targets, "targets", static_cast<Eigen::Index>(h.vertices.size()), d);
   deform::DeformOptions o;
-  const auto kind = deform::parse_energy(energy);
-  if (!kind) {
-    std::string known;
-    for (auto n : deform::energy_names()) known += (known.empty() ? "" : ", ") + std::string(n);
-    throw py::value_error("unknown energy \"" + energy + "\" (known: " + known + ")");
-  }
-  o.energy = *kind;
+  o.energy = parse_named("energy", energy, deform::parse_energy, deform::energy_names());
   o.method = method;
   o.tolerance = tolerance;
   o.increment_tolerance = increment_tolerance;
   o.max_iterations = max_iterations;
   o.max_halvings = max_halvings;
-  const auto strategy = deform::parse_handle_strategy(handle_strategy);
-  if (!strategy) {
-    std::string known;
-    for (auto n : deform::handle_strategy_names()) known += (known.empty() ? "" : ", ") + std::string(n);
-    throw py::value_error("unknown handle_strategy \"" + handle_strategy + "\" (known: " + known + ")");
-  }
-  o.handle_strategy = *strategy;
+  o.handle_strategy =
+      parse_named("handle_strategy", handle_strategy, deform::parse_handle_strategy, deform::handle_strategy_names());
   o.penalty_weight = penalty_weight;
   o.penalty_growth = penalty_growth;
   o.max_penalty_stages = max_penalty_stages;
