@@ -48,7 +48,7 @@ def test_methods_agree_on_a_stretched_square():
     assert abs(results["dot"][1]["energy"] - results["pn"][1]["energy"]) < 1e-8 * results["pn"][1]["energy"]
 
 
-def test_deform_callback_receives_increment_and_flips_and_can_stop():
+def test_deform_callback_receives_the_solve_number_and_flips_and_can_stop():
     V, F = grid(6)
     handles = np.flatnonzero(V[:, 0] == 1.0)
     fixed = np.flatnonzero(V[:, 0] == 0.0)

@@ -2,6 +2,7 @@
 import ast
 import pathlib
 import pydoc
+import re
 
 import numpy as np
 
@@ -26,6 +27,24 @@ def test_help_shows_the_parameters_and_their_defaults():
     for parameter in ("energy: str = 'symmetric-dirichlet'", "method: str = 'dot'", "tolerance: float = 0.001",
                       "callback: object = None"):
         assert parameter in text, parameter
+
+
+def test_the_type_stubs_give_the_module_s_defaults():
+    stub = ast.parse(pathlib.Path(dd_opt.__file__).with_suffix(".pyi").read_text())
+    checked = 0
+    for node in stub.body:
+        if not isinstance(node, ast.FunctionDef) or not hasattr(dd_opt, node.name):
+            continue
+        text = pydoc.render_doc(getattr(dd_opt, node.name), renderer=pydoc.plaintext)
+        args = node.args
+        pairs = list(zip(args.args[len(args.args) - len(args.defaults):], args.defaults))
+        pairs += [(a, d) for a, d in zip(args.kwonlyargs, args.kw_defaults) if d is not None]
+        for arg, default in pairs:
+            if isinstance(default, ast.Constant):
+                pattern = rf"\b{arg.arg}: [^=,]+ = {re.escape(repr(default.value))}[,)]"
+                assert re.search(pattern, text), f"{node.name}({arg.arg}=...): the stub says {default.value!r}"
+                checked += 1
+    assert checked > 20
 
 
 def test_name_lists():

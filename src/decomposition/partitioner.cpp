@@ -2,6 +2,8 @@
 // part-count rule, the label partitioner and the METIS calls. Only this file sees METIS.
 #include "dd_opt/decomposition/partitioner.hpp"
 
+#include "../linear/metis_lock.hpp"
+
 #include <metis.h>
 
 #include <algorithm>
@@ -58,6 +60,7 @@ std::vector<Index> metis_partition(const ElementIncidence& inc, Index num_parts,
     options[METIS_OPTION_UFACTOR] = 30;
     options[METIS_OPTION_NUMBERING] = 0;
     options[METIS_OPTION_DBGLVL] = 0;
+    const std::lock_guard lock(detail::metis_mutex());  // ../linear/metis_lock.hpp
     const int status = dual ? METIS_PartMeshDual(&ne, &nn, eptr.data(), eind.data(), nullptr, nullptr, &ncommon,
                                                  &nparts, nullptr, options, &objval, epart.data(), npart.data())
                             : METIS_PartMeshNodal(&ne, &nn, eptr.data(), eind.data(), nullptr, nullptr, &nparts,

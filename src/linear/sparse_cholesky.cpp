@@ -2,14 +2,20 @@
 // Eigen's SimplicialLDLT (include/dd_opt/linear/sparse_cholesky.hpp). Only this file sees CHOLMOD.
 #include "dd_opt/linear/sparse_cholesky.hpp"
 
+#include "metis_lock.hpp"
+
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
-#include <mutex>
 #include <vector>
 
 namespace dd_opt {
+
+std::mutex& detail::metis_mutex() {
+  static std::mutex m;
+  return m;
+}
 
 struct SparseCholesky::Impl {
   using Cholmod = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
@@ -33,11 +39,9 @@ struct SparseCholesky::Impl {
     if (type == LinearSolverType::kCholmodSupernodal) {
       cholmod = std::make_unique<Cholmod>();
       cholmod->cholmod().print = 0;  // report through the status, not stderr
-      // CHOLMOD's ordering calls METIS, whose random-number state is process-wide: analyses run
-      // at the same time (DOT's subdomains) would draw from it in thread-timing order and get
-      // orderings, hence roundoff and iteration counts, that change from run to run.
-      static std::mutex metis_state;
-      const std::lock_guard lock(metis_state);
+      // CHOLMOD's ordering may call METIS (metis_lock.hpp): DOT analyzes its subdomains at the
+      // same time, and without the lock their orderings changed from run to run.
+      const std::lock_guard lock(detail::metis_mutex());
       cholmod->analyzePattern(lower);
       ldlt.reset();
       return status = (cholmod->info() == Eigen::Success ? LinearSolverStatus::kSuccess

@@ -13,7 +13,7 @@ namespace {
 
 /// The lower triangle of an m × m × m grid's 27-point stencil with 3 coupled DOFs per node (as an
 /// elasticity Hessian on tets), diagonally dominant: large enough that CHOLMOD's ordering tries
-/// METIS beside AMD.
+/// METIS beside AMD (without the METIS lock this test failed 5 runs out of 5).
 SparseMatrix grid_stencil_lower(int m) {
   auto node = [m](int i, int j, int k) { return static_cast<Index>((k * m + j) * m + i); };
   std::vector<Eigen::Triplet<double, Index>> t;

@@ -175,6 +175,12 @@ TEST_CASE("deform: bad handles, methods, energies and options are clear errors")
   refused([](DeformOptions& b) { b.max_penalty_stages = 0; }, "max_penalty_stages must be >= 1");
   refused(
       [](DeformOptions& b) {
+        b.penalty_growth = 1e200;
+        b.max_penalty_stages = 3;
+      },
+      "penalty_growth^(max_penalty_stages - 1), overflows");
+  refused(
+      [](DeformOptions& b) {
         b.handle_strategy = HandleStrategy::kIncrements;
         b.penalty_growth = 4.0;
       },
@@ -321,7 +327,7 @@ TEST_CASE("penalty stages: the rotated column reaches the increments' minimum, h
   }
 }
 
-TEST_CASE("penalty stages: when they run out, the increments move the handles on from where the last left them") {
+TEST_CASE("penalty stages: when they run out, increments take the handles the rest of the way to their targets") {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
   grid_2d(16, 2, 1.0 / 16, V, F);
@@ -338,6 +344,32 @@ TEST_CASE("penalty stages: when they run out, the increments move the handles on
   CHECK(r.max_handle_distance > 0.0);
   CHECK(r.max_flipped == 0);
   for (Index k = 0; k < h.size(); ++k) CHECK((r.positions.row(h.vertices[k]) - h.targets.row(k)).norm() == 0.0);
+}
+
+TEST_CASE("penalty stages: the callback numbers the solves across stages and increments, and its abort ends the run") {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  grid_2d(16, 2, 1.0 / 16, V, F);
+  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+  std::vector<int> solves;
+  DeformOptions o;
+  o.on_iteration = [&](int solve, const dd_opt::IterationRecord&, Index) {
+    if (solves.empty() || solves.back() != solve) solves.push_back(solve);
+    return true;
+  };
+  const DeformResult r = deform(V, F, h, o);
+  REQUIRE(r.converged);
+  REQUIRE(r.penalty_stages >= 1);
+  std::vector<int> expected(r.solves.size());
+  for (size_t k = 0; k < expected.size(); ++k) expected[k] = static_cast<int>(k) + 1;
+  CHECK(solves == expected);
+  // An abort in the first stage ends the run there: no increment, not converged.
+  o.on_iteration = [](int, const dd_opt::IterationRecord&, Index) { return false; };
+  const DeformResult aborted = deform(V, F, h, o);
+  CHECK(aborted.termination == "user_abort");
+  CHECK(!aborted.converged);
+  CHECK(aborted.penalty_stages == 1);
+  CHECK(aborted.increments == 0);
 }
 
 TEST_CASE("penalty strategy: handles that can go straight to their targets give the increments' bits") {

@@ -100,6 +100,9 @@ bool DeformOptions::validate(std::string* error) const {
     if (!(penalty_weight > 0.0) || !std::isfinite(penalty_weight)) return fail("penalty_weight must be finite and > 0");
     if (!(penalty_growth > 1.0) || !std::isfinite(penalty_growth)) return fail("penalty_growth must be finite and > 1");
     if (max_penalty_stages < 1) return fail("max_penalty_stages must be >= 1");
+    if (!std::isfinite(penalty_weight * std::pow(penalty_growth, max_penalty_stages - 1)))
+      return fail("the last penalty stage's weight, penalty_weight * penalty_growth^(max_penalty_stages - 1), "
+                  "overflows");
   } else {
     const DeformOptions defaults;
     for (auto [name, changed] : {std::pair{"penalty_weight", penalty_weight != defaults.penalty_weight},

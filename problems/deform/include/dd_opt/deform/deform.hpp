@@ -44,7 +44,8 @@
 ///   lbfgs-hi, lbfgs-jh, lbfgs-pd, gsdd, aqp, bcqn) and `slim` (isotropic/slim.hpp: projected
 ///   Newton on SLIM's surrogate Hessian). `lbfgs-pd`, aqp and bcqn get the per-coordinate rest
 ///   Laplacian times the energy's rest stiffness κ (SD 8, ARAP 2, neo-Hookean 2μ + λ), with 1 on
-///   the diagonal of handle vertices; bcqn's blend scale is BCQN's, from it and the rest measure.
+///   the diagonal of handle vertices (in a penalty stage: κL with ρω_h added there); bcqn's blend
+///   scale is BCQN's, from κL and the rest measure.
 ///
 /// Nothing here prints. Deterministic for a given input and thread count.
 
@@ -95,9 +96,10 @@ struct IncrementReport {
 
 struct DeformOptions {
   EnergyKind energy = EnergyKind::kSymmetricDirichlet;
-  /// PN and 1e-5 by measurement: on the gecko, plate_hole and two twisted bars PN was the
-  /// fastest method, and CN 1e-5 the loosest tolerance that ended every method within 1e-6 of
-  /// the constrained minimum's energy (1e-3 left up to 3e-3).
+  /// PN and 1e-5 by measurement on the gecko, plate_hole and two twisted bars: PN was the
+  /// fastest method or within 0.2 s of lbfgs-h, and twice as fast as it on the largest; CN 1e-5
+  /// the loosest tolerance that ended pn, dot and lbfgs-h within 1e-6 of the constrained
+  /// minimum's energy (1e-3 left up to 3e-3).
   std::string method = "pn";
   double tolerance = 1e-5;            ///< CN tolerance of the final solve
   double increment_tolerance = 1e-2;  ///< CN tolerance of intermediate increments (≥ tolerance)
@@ -138,7 +140,7 @@ struct DeformResult {
   int increments = 0;               ///< solves with the handles fixed
   int penalty_stages = 0;           ///< solves with the handles on springs, before the increments
   bool converged = false;           ///< the final solve met the CN target
-  double gradient_norm = 0.0;       ///< of the final solve
+  double gradient_norm = 0.0;       ///< of the last solve (a penalty stage's when aborted in one)
   double cn_target = 0.0;           ///< the final solve's ‖g‖ target
   double time_s = 0.0;              ///< wall time of setup and all solves
   std::string method, energy_name, handle_strategy, termination;
