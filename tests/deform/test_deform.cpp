@@ -265,13 +265,18 @@ TEST_CASE("deform: meshes and handle targets too large or too small for doubles 
   }
 }
 
+/// A 16 × 2 strip whose left column is held and whose right column is turned by 150 degrees about
+/// its centre: applied at once, that folds the last column of triangles over.
+Handles rotated_column(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  grid_2d(16, 2, 1.0 / 16, V, F);
+  return handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+}
+
 TEST_CASE("increments: a handle rotation that inverts its neighbours when applied at once") {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  grid_2d(16, 2, 1.0 / 16, V, F);
-  // The right column turned by 150 degrees about its centre at once folds the last column of
-  // triangles over; moving it in increments keeps every triangle positive.
-  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+  // Moving the rotated column in increments keeps every triangle positive.
+  const Handles h = rotated_column(V, F);
   Eigen::MatrixXd direct = V;
   for (Index k = 0; k < h.size(); ++k) direct.row(h.vertices[k]) = h.targets.row(k);
   REQUIRE(count_flipped(direct, F) > 0);
@@ -299,8 +304,7 @@ TEST_CASE("increments: a handle rotation that inverts its neighbours when applie
 TEST_CASE("penalty stages: the rotated column reaches the increments' minimum, handles exactly on target, no flip") {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  grid_2d(16, 2, 1.0 / 16, V, F);
-  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+  const Handles h = rotated_column(V, F);
   for (EnergyKind energy : {EnergyKind::kSymmetricDirichlet, EnergyKind::kNeoHookean}) {
     CAPTURE(to_string(energy));
     double energies[2];
@@ -330,8 +334,7 @@ TEST_CASE("penalty stages: the rotated column reaches the increments' minimum, h
 TEST_CASE("penalty stages: when they run out, increments take the handles the rest of the way to their targets") {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  grid_2d(16, 2, 1.0 / 16, V, F);
-  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+  const Handles h = rotated_column(V, F);
   Index iterates = 0;
   DeformOptions o = checked_options("pn", &iterates);
   o.penalty_weight = 1e-4;  // springs too weak to move the handles far
@@ -349,8 +352,7 @@ TEST_CASE("penalty stages: when they run out, increments take the handles the re
 TEST_CASE("penalty stages: the callback numbers the solves across stages and increments, and its abort ends the run") {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  grid_2d(16, 2, 1.0 / 16, V, F);
-  const Handles h = handles_from_rules(V, {parse_slab_rule("x min 0.01", 2), parse_slab_rule("x max 0.01 rotate 150", 2)});
+  const Handles h = rotated_column(V, F);
   std::vector<int> solves;
   DeformOptions o;
   o.on_iteration = [&](int solve, const dd_opt::IterationRecord&, Index) {
