@@ -39,11 +39,12 @@ target_link_libraries(dd_opt_core INTERFACE Eigen3::Eigen TBB::tbb)
 add_subdirectory(src)
 
 # dd_opt::dd_opt: the umbrella, everything of include/dd_opt/. The solvers' headers (solvers/)
-# are header-only on top of core, linear and decomposition and include no JSON header; a
-# summary's JSON form is dd_opt::json's.
+# are templates on top of core, linear and decomposition and include no JSON header; the
+# registry's generic methods are compiled once in dd_opt::solvers; a summary's JSON form is
+# dd_opt::json's.
 add_library(dd_opt INTERFACE)
 add_library(dd_opt::dd_opt ALIAS dd_opt)
-target_link_libraries(dd_opt INTERFACE dd_opt_core dd_opt_linear dd_opt_decomposition dd_opt_json)
+target_link_libraries(dd_opt INTERFACE dd_opt_core dd_opt_linear dd_opt_decomposition dd_opt_solvers dd_opt_json)
 
 if(DD_OPT_BUILD_TESTS)
   enable_testing()

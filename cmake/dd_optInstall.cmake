@@ -1,5 +1,6 @@
 # Installs the headers and libraries and a relocatable package config (find_package(dd_opt)).
-#   dd_optTargets.cmake:           dd_opt::core, dd_opt::linear, dd_opt::decomposition, dd_opt::dd_opt
+#   dd_optTargets.cmake:           dd_opt::core, dd_opt::linear, dd_opt::decomposition, dd_opt::solvers,
+#                                  dd_opt::json, dd_opt::dd_opt
 #   dd_opt_<problem>Targets.cmake: dd_opt::<problem> for each problem library built here, one export
 #                                  set each, loaded by the config only when asked for as a component.
 # Included at the end of the top-level CMakeLists.txt, once every target exists.
@@ -7,7 +8,7 @@ include(CMakePackageConfigHelpers)
 set(DD_OPT_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/dd_opt)
 
 install(DIRECTORY include/dd_opt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS dd_opt_core dd_opt_linear dd_opt_decomposition dd_opt_json dd_opt EXPORT dd_optTargets
+install(TARGETS dd_opt_core dd_opt_linear dd_opt_decomposition dd_opt_solvers dd_opt_json dd_opt EXPORT dd_optTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT dd_optTargets NAMESPACE dd_opt:: DESTINATION ${DD_OPT_INSTALL_CMAKEDIR})
 

@@ -10,6 +10,9 @@ if(NOT TARGET dd_opt_mesh)
   add_subdirectory(${PROJECT_SOURCE_DIR}/problems/mesh ${CMAKE_CURRENT_BINARY_DIR}/mesh)
 endif()
 
+# The generic library but its compiled solvers (dd_opt::solvers): no reader runs a method.
+set(_readers_core dd_opt::core dd_opt::linear dd_opt::decomposition dd_opt::json)
+
 set(_elasto ${PROJECT_SOURCE_DIR}/problems/elastodynamics)
 add_library(dd_opt_fuzz_elastodynamics_io STATIC
   ${_elasto}/src/scene.cpp
@@ -18,12 +21,12 @@ add_library(dd_opt_fuzz_elastodynamics_io STATIC
   ${_elasto}/src/checkpoint.cpp
   ${_elasto}/src/warm_start.cpp)
 target_include_directories(dd_opt_fuzz_elastodynamics_io PUBLIC ${_elasto}/include ${_elasto}/src)
-target_link_libraries(dd_opt_fuzz_elastodynamics_io PUBLIC dd_opt::dd_opt dd_opt_isotropic_headers dd_opt_mesh)
+target_link_libraries(dd_opt_fuzz_elastodynamics_io PUBLIC ${_readers_core} dd_opt_isotropic_headers dd_opt_mesh)
 
 set(_deform ${PROJECT_SOURCE_DIR}/problems/deform)
 add_library(dd_opt_fuzz_deform_io STATIC ${_deform}/src/handles.cpp)
 target_include_directories(dd_opt_fuzz_deform_io PUBLIC ${_deform}/include)
-target_link_libraries(dd_opt_fuzz_deform_io PUBLIC dd_opt::dd_opt dd_opt_isotropic_headers dd_opt_mesh)
+target_link_libraries(dd_opt_fuzz_deform_io PUBLIC ${_readers_core} dd_opt_isotropic_headers dd_opt_mesh)
 
 add_library(dd_opt_isotropic_headers INTERFACE)
 target_include_directories(dd_opt_isotropic_headers INTERFACE ${PROJECT_SOURCE_DIR}/problems/isotropic/include)

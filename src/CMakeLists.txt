@@ -19,6 +19,13 @@ dd_opt_add_library(decomposition
   LINK dd_opt_core dd_opt_linear
   PRIVATE_LINK METIS::METIS)
 
+# dd_opt::solvers: the generic methods of the registry (solvers/registry.hpp), every solver of the
+# library compiled once for AnyObjective; a problem's MethodRegistry<P> runs them on a view of
+# its objective instead of compiling them again for P.
+dd_opt_add_library(solvers
+  SOURCES solvers/generic_methods.cpp
+  LINK dd_opt_core dd_opt_linear dd_opt_decomposition)
+
 # dd_opt::json: the JSON forms of solve summaries and option records (solvers/summary_json.hpp).
 # Its header declares functions returning nlohmann::json (nlohmann/json_fwd.hpp), so the JSON
 # library is PUBLIC here; nothing else of the library includes it.

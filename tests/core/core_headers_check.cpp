@@ -1,7 +1,7 @@
 // Compiled against dd_opt::core alone (no linear, decomposition or nlohmann_json on the include or
 // link line; tests/core/CMakeLists.txt): every core header must compile on its own dependencies, and
 // none may pull in a header of the compiled parts' private dependencies. The headers of
-// decomposition/, initial_inverse/, linear/ and solvers/ (dd_opt::decomposition, dd_opt::linear;
+// decomposition/, initial_inverse/, linear/ and solvers/ (dd_opt::decomposition, dd_opt::linear, dd_opt::solvers;
 // they link no more than those at the end) are checked the same way. The one header that names
 // the JSON library, solvers/summary_json.hpp (dd_opt::json), is left out on purpose.
 #include "dd_opt/assembly/element_coloring.hpp"
@@ -16,6 +16,7 @@
 #include "dd_opt/energy/element_energy.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
 #include "dd_opt/line_search/backtracking.hpp"
+#include "dd_opt/objective/any_objective.hpp"
 #include "dd_opt/objective/objective.hpp"
 #include "dd_opt/parallel/shared_memory_backend.hpp"
 #include "dd_opt/parallel/subdomain_backend.hpp"

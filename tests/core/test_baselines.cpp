@@ -343,6 +343,11 @@ struct BoxedObjective {
     if (!inside(x)) ++outside_evaluations;
     return inner->value_gradient(x, g);
   }
+  double value_gradient_hessian(const Vector& x, Vector& g, SparseMatrix& H) const {
+    if (!inside(x)) ++outside_evaluations;
+    return inner->value_gradient_hessian(x, g, H);
+  }
+  const SparseMatrix& hessian_pattern() const { return inner->hessian_pattern(); }
   double max_feasible_step(const Vector& x, const Vector& dx) const {
     double a = std::numeric_limits<double>::infinity();
     for (Index i = 0; i < x.size(); ++i) {
@@ -352,6 +357,19 @@ struct BoxedObjective {
     if (a < 2.0) ++bounded_steps;
     return a;
   }
+};
+
+/// The objective `inner` without its step bound, fixed DOFs or domain constraints.
+template <class P>
+struct PlainObjective {
+  const P* inner;
+  Index num_dofs() const { return inner->num_dofs(); }
+  double value(const Vector& x) const { return inner->value(x); }
+  double value_gradient(const Vector& x, Vector& g) const { return inner->value_gradient(x, g); }
+  double value_gradient_hessian(const Vector& x, Vector& g, SparseMatrix& H) const {
+    return inner->value_gradient_hessian(x, g, H);
+  }
+  const SparseMatrix& hessian_pattern() const { return inner->hessian_pattern(); }
 };
 }  // namespace
 
@@ -426,6 +444,108 @@ TEST_CASE("AQP's extrapolation respects the objective's feasible step") {
   CHECK(boxed.outside_evaluations == 0);
   CHECK(boxed.bounded_steps > 0);
   CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
+}
+
+TEST_CASE("AnyObjective forwards every evaluation and says what the objective behind it does not provide") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  using P = decltype(obj);
+  const Vector x = net.rest_positions + Vector::LinSpaced(obj.num_dofs(), -0.01, 0.02);
+  const Vector d = Vector::LinSpaced(obj.num_dofs(), 1.0, -0.5);
+
+  const AnyObjective view(obj);
+  CHECK(view.num_dofs() == obj.num_dofs());
+  CHECK(view.value(x) == obj.value(x));
+  Vector g_view, g;
+  CHECK(view.value_gradient(x, g_view) == obj.value_gradient(x, g));
+  CHECK((g_view - g).norm() == 0.0);
+  SparseMatrix H_view = obj.hessian_pattern(), H = obj.hessian_pattern();
+  CHECK(view.value_gradient_hessian(x, g_view, H_view) == obj.value_gradient_hessian(x, g, H));
+  CHECK(SparseMatrix(H_view - H).norm() == 0.0);
+  CHECK(&view.hessian_pattern() == &obj.hessian_pattern());
+  CHECK(view.bounds_steps());
+  CHECK(view.max_feasible_step(x, d) == obj.max_feasible_step(x, d));
+  CHECK(view.provides_domain_constraints());
+  CHECK(view.provides_fixed_dofs());
+  CHECK(&view.fixed_dofs() == &obj.fixed_dofs());
+  CHECK(view.dofs_per_node() == P::kDofsPerNode);
+  CHECK(view.target<P>() == &obj);
+  CHECK(view.target<BoxedObjective<P>>() == nullptr);
+
+  // A bound of its own, no fixed DOFs, no domain constraints, no DOFs per node.
+  BoxedObjective<P> boxed{&obj, net.rest_positions, 0.05};
+  const AnyObjective boxed_view(boxed);
+  CHECK(boxed_view.bounds_steps());
+  CHECK(boxed_view.max_feasible_step(x, d) == boxed.max_feasible_step(x, d));
+  CHECK_FALSE(boxed_view.provides_fixed_dofs());
+  CHECK_FALSE(provides_fixed_dofs(boxed_view));
+  CHECK_THROWS_AS((void)boxed_view.fixed_dofs(), std::logic_error);
+  CHECK_FALSE(boxed_view.provides_domain_constraints());
+  CHECK_FALSE(provides_domain_constraints(boxed_view));
+  DomainConstraints constraints;
+  CHECK_THROWS_AS(boxed_view.domain_constraints(x, constraints), std::logic_error);
+  CHECK(boxed_view.dofs_per_node() == 0);
+
+  // No bound at all: none to the solvers, +inf when asked.
+  const PlainObjective<P> plain{&obj};
+  const AnyObjective plain_view(plain);
+  CHECK_FALSE(plain_view.bounds_steps());
+  CHECK_FALSE(bounds_steps(plain_view));
+  CHECK(bounds_steps(obj));
+  CHECK(plain_view.max_feasible_step(x, d) == std::numeric_limits<double>::infinity());
+}
+
+TEST_CASE("the registry's pn and aqp, run on a view of a step-bounded objective, take the iterates of the solvers compiled for it") {
+  SpringNet net(10, 8);
+  auto obj = make_problem(net);
+  const Vector x_pn = pn_minimum(obj, net.rest_positions);
+  using B = BoxedObjective<decltype(obj)>;
+  B boxed{&obj, net.rest_positions, 1.02 * (x_pn - net.rest_positions).cwiseAbs().maxCoeff()};
+  Vector g;
+  SparseMatrix H;
+  obj.value_gradient_hessian(net.rest_positions, g, H);
+  StoppingCriteria stopping;
+  stopping.gradient_tolerance = 1e-9;
+  stopping.max_iterations = 5000;
+
+  const auto registry = MethodRegistry<B>::with_defaults();
+  for (const std::string name : {"aqp", "pn"}) {
+    CAPTURE(name);
+    boxed.bounded_steps = 0;
+    Vector x = net.rest_positions;
+    SolverSummary direct;
+    if (name == "aqp") {
+      AqpOptions options;
+      options.stopping = stopping;
+      FixedMatrixInverse proxy(H);
+      direct = solve_aqp(boxed, x, proxy, options, "aqp");
+    } else {
+      ProjectedNewtonOptions options;
+      options.stopping = stopping;
+      direct = solve_projected_newton(boxed, x, options, "PN");
+    }
+    const int direct_bounded = boxed.bounded_steps;
+    boxed.bounded_steps = 0;
+
+    MethodContext<B> c;
+    c.objective = &boxed;
+    c.options = registry.default_options(name);
+    c.options.stopping = stopping;
+    if (name == "aqp") c.constant_matrix = H;
+    Vector y = net.rest_positions;
+    const SolverSummary viewed = registry.create(name, c)->solve(y);
+    INFO(viewed.brief_report());
+    REQUIRE(direct.converged());
+    CHECK(direct_bounded > 0);
+    CHECK(boxed.bounded_steps == direct_bounded);
+    CHECK(boxed.outside_evaluations == 0);
+    REQUIRE(viewed.records.size() == direct.records.size());
+    for (size_t k = 0; k < direct.records.size(); ++k) {
+      CHECK(viewed.records[k].energy == direct.records[k].energy);
+      CHECK(viewed.records[k].step == direct.records[k].step);
+    }
+    CHECK((y - x).norm() == 0.0);
+  }
 }
 
 TEST_CASE("AQP rejects an impossible condition estimate") {

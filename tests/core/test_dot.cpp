@@ -310,3 +310,40 @@ TEST_CASE("the method registry builds every generic method, and they agree") {
   context.incidence.reset();
   CHECK_THROWS_WITH_AS(registry.create("dot", context), doctest::Contains("connectivity"), std::invalid_argument);
 }
+
+TEST_CASE("the registry's dot, run on a view of the objective, takes the iterates of DOT compiled for it, with and without a coarse level") {
+  SpringNet net(24, 16);
+  auto obj = make_static_problem(net);
+  using P = decltype(obj);
+  const auto registry = MethodRegistry<P>::with_defaults();
+  for (int level = 0; level < 2; ++level) {
+    CAPTURE(level);
+    DecomposedInverseOptions dopt;
+    dopt.merge = MergeWeighting::kSymmetric;
+    if (level) dopt.coarse_basis = translations(net.num_nodes());
+    LbfgsOptions options = dot_default_options();
+    options.stopping.gradient_tolerance = 1e-7;
+    options.stopping.max_iterations = 5000;
+    Vector x = net.rest_positions;
+    auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{8}, dopt);
+    const SolverSummary direct = solve_lbfgs(obj, x, op, options, "dot");
+
+    MethodContext<P> c;
+    c.objective = &obj;
+    c.options = options;
+    c.incidence = incidence_of(net.springs, net.num_nodes());
+    c.parts = PartCount{8};
+    c.merge = dopt.merge;
+    c.coarse_basis = dopt.coarse_basis;
+    Vector y = net.rest_positions;
+    const SolverSummary viewed = registry.create("dot", c)->solve(y);
+    INFO(viewed.brief_report());
+    REQUIRE(direct.converged());
+    REQUIRE(viewed.records.size() == direct.records.size());
+    for (size_t k = 0; k < direct.records.size(); ++k) {
+      CHECK(viewed.records[k].energy == direct.records[k].energy);
+      CHECK(viewed.records[k].step == direct.records[k].step);
+    }
+    CHECK((y - x).norm() == 0.0);
+  }
+}

@@ -163,10 +163,12 @@ FiniteDifferenceReport check_objective_gradient(const P& objective, const Vector
     Vector d(x.size());
     for (Eigen::Index i = 0; i < d.size(); ++i) d[i] = next();
     // Only free directions: the gradient is projected onto the free DOFs.
-    if constexpr (requires { objective.fixed_dofs(); }) {
-      const auto& fixed = objective.fixed_dofs();
-      for (Eigen::Index i = 0; i < d.size(); ++i)
-        if (fixed[i]) d[i] = 0.0;
+    if constexpr (HasFixedDofs<P>) {
+      if (provides_fixed_dofs(objective)) {
+        const auto& fixed = objective.fixed_dofs();
+        for (Eigen::Index i = 0; i < d.size(); ++i)
+          if (fixed[i]) d[i] = 0.0;
+      }
     }
     const double hstep = options.step * xscale / std::max(d.norm(), 1e-300) * std::sqrt(double(d.size()));
     const double fd = (objective.value(x + hstep * d) - objective.value(x - hstep * d)) / (2 * hstep);

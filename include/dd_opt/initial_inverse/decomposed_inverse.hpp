@@ -122,7 +122,7 @@ class DecomposedInverse {
         throw std::invalid_argument("DecomposedInverse: the coarse basis has " + std::to_string(B.rows()) +
                                     " rows, the objective " + std::to_string(n) + " DOFs");
       if (!B.allFinite()) throw std::invalid_argument("DecomposedInverse: the coarse basis is not finite");
-      if constexpr (!requires { objective.fixed_dofs(); })
+      if (!provides_fixed_dofs(objective))
         throw std::invalid_argument("DecomposedInverse: a coarse level needs the objective's fixed_dofs()");
       // With one subdomain M = H⁻¹ already and the balanced coarse level would change nothing.
       use_coarse_ = ns > 1;
@@ -295,7 +295,8 @@ class DecomposedInverse {
     const Eigen::MatrixXd& B = options_.coarse_basis;
     const Index n = objective.num_dofs();
     std::vector<std::uint8_t> fixed(static_cast<size_t>(n), 0);
-    if constexpr (requires { objective.fixed_dofs(); }) fixed.assign(objective.fixed_dofs().begin(), objective.fixed_dofs().end());
+    if constexpr (HasFixedDofs<P>)
+      if (provides_fixed_dofs(objective)) fixed.assign(objective.fixed_dofs().begin(), objective.fixed_dofs().end());
     const int dpn = decomposition_.dofs_per_node;
     std::vector<Eigen::Triplet<double>> triplets;
     Index column = 0;

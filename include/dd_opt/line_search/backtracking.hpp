@@ -98,14 +98,16 @@ LineSearchResult backtracking_line_search(const P& objective, const Vector& x, d
   }
   double alpha = initial_step;
   if constexpr (HasStepBound<P>) {
-    result.max_feasible_step = objective.max_feasible_step(x, p);
-    if (!(result.max_feasible_step > 0.0)) {
-      result.status = LineSearchStatus::kNoFeasibleStep;
-      result.message = "the feasible step along the direction is 0";
-      x_new = x;
-      return result;
+    if (bounds_steps(objective)) {
+      result.max_feasible_step = objective.max_feasible_step(x, p);
+      if (!(result.max_feasible_step > 0.0)) {
+        result.status = LineSearchStatus::kNoFeasibleStep;
+        result.message = "the feasible step along the direction is 0";
+        x_new = x;
+        return result;
+      }
+      alpha = std::min(alpha, options.feasible_step_fraction * result.max_feasible_step);
     }
-    alpha = std::min(alpha, options.feasible_step_fraction * result.max_feasible_step);
   }
   const double noise = options.roundoff_tolerance * std::max(1.0, std::abs(f0));
   const double g0_norm_sq = g0.squaredNorm();

@@ -52,6 +52,46 @@ concept HasDomainConstraints = requires(const P& p, const Vector& x, DomainConst
   p.domain_constraints(x, c);
 };
 
+/// The objective declares which DOFs are fixed: `fixed_dofs()[i]` is non-zero for a fixed DOF i.
+template <class P>
+concept HasFixedDofs = requires(const P& p) { p.fixed_dofs(); };
+
+/// Whether `p` bounds its steps. A type that models `HasStepBound` does, unless it decides at run
+/// time through `bool bounds_steps() const` (a type-erased objective, objective/any_objective.hpp).
+template <class P>
+bool bounds_steps(const P& p) {
+  if constexpr (!HasStepBound<P>)
+    return false;
+  else if constexpr (requires { { p.bounds_steps() } -> std::same_as<bool>; })
+    return p.bounds_steps();
+  else
+    return true;
+}
+
+/// Whether `p` linearizes its domain constraints: `HasDomainConstraints`, or at run time through
+/// `bool provides_domain_constraints() const`.
+template <class P>
+bool provides_domain_constraints(const P& p) {
+  if constexpr (!HasDomainConstraints<P>)
+    return false;
+  else if constexpr (requires { { p.provides_domain_constraints() } -> std::same_as<bool>; })
+    return p.provides_domain_constraints();
+  else
+    return true;
+}
+
+/// Whether `p` declares its fixed DOFs: `HasFixedDofs`, or at run time through
+/// `bool provides_fixed_dofs() const`.
+template <class P>
+bool provides_fixed_dofs(const P& p) {
+  if constexpr (!HasFixedDofs<P>)
+    return false;
+  else if constexpr (requires { { p.provides_fixed_dofs() } -> std::same_as<bool>; })
+    return p.provides_fixed_dofs();
+  else
+    return true;
+}
+
 /// y = A x for a symmetric matrix of which only the lower triangle is stored.
 inline void symmetric_lower_multiply(const SparseMatrix& lower, const Vector& x, Vector& y) {
   y.noalias() = lower.template selfadjointView<Eigen::Lower>() * x;

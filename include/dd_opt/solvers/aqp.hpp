@@ -75,7 +75,8 @@ class AqpDirection {
     if (previous_step_.size() == 0 || theta_ <= 0.0) return false;
     Stopwatch sw;
     double theta = theta_;
-    if constexpr (HasStepBound<P>) theta = std::min(theta, 0.5 * objective.max_feasible_step(x, previous_step_));
+    if constexpr (HasStepBound<P>)
+      if (bounds_steps(objective)) theta = std::min(theta, 0.5 * objective.max_feasible_step(x, previous_step_));
     if (!(theta > 0.0)) return false;
     y = x + theta * previous_step_;
     t.direction += sw.seconds();

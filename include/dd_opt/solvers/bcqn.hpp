@@ -142,7 +142,7 @@ class BcqnDirection {
                             PhaseTimes& t) {
     DirectionStatus status = lbfgs_.direction(objective, x, f, g, p, t);
     if constexpr (HasDomainConstraints<P>) {
-      if (status.ok && options_.bcqn.cure) {
+      if (status.ok && options_.bcqn.cure && provides_domain_constraints(objective)) {
         Stopwatch sw;
         objective.domain_constraints(x, constraints_);
         cure_direction(constraints_, g, p, options_.bcqn);

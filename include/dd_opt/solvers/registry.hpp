@@ -8,6 +8,12 @@
 /// method keeps its state (factorizations, decompositions) across solves, so a time stepper
 /// creates it once and calls `solve` every step.
 ///
+/// The generic methods below are compiled once, for `AnyObjective` (objective/any_objective.hpp),
+/// in dd_opt::solvers (`generic_methods`); `MethodRegistry<P>::with_defaults()` runs each on an
+/// `AnyObjective` view of the context's objective. The iterates are bit for bit those of the
+/// solvers compiled for `P`; what a program compiles per objective type is this file's thin
+/// shell, not the solvers.
+///
 /// | name | method |
 /// |---|---|
 /// | `pn` | projected Newton |
@@ -45,6 +51,7 @@
 /// options it ran with (`SolverSummary::options`).
 
 #include "dd_opt/initial_inverse/decomposed_inverse.hpp"
+#include "dd_opt/objective/any_objective.hpp"
 #include "dd_opt/solvers/aqp.hpp"
 #include "dd_opt/solvers/bcqn.hpp"
 #include "dd_opt/solvers/gsdd.hpp"
@@ -105,10 +112,9 @@ class SolverMethod final : public Method<P> {
   Solver solver_;
 };
 
-/// Everything a factory may need. Only `objective` is always required.
-template <SecondOrderObjective P>
-struct MethodContext {
-  const P* objective = nullptr;
+/// Everything a factory may need besides the objective: the choices of a method, the same for
+/// every objective type.
+struct MethodSettings {
   /// Options of the solve, used as given (see the file comment): start from
   /// `MethodRegistry::default_options(name)`. Every method uses the stopping test, line search,
   /// callback and keep_records; the L-BFGS methods `history` and `curvature_threshold`; those
@@ -145,14 +151,19 @@ struct MethodContext {
   BcqnSettings bcqn;
 };
 
+/// Everything a factory may need. Only `objective` is always required.
+template <SecondOrderObjective P>
+struct MethodContext : MethodSettings {
+  const P* objective = nullptr;
+};
+
 namespace detail {
 /// The choices of a context as one record: `options` (LbfgsOptions::record()) under
 /// "options." and the option-like context fields, each under its member's name
 /// ("linear_solver", "fallback.max_shifts", "coarse_basis.rows", ...). The fields named in
 /// `MethodRegistry::add`'s `unused` and `MethodRegistry::uses` select from this: a name or a
 /// group ("options.history", "coarse_basis").
-template <SecondOrderObjective P>
-OptionRecord context_choices(const MethodContext<P>& c) {
+inline OptionRecord context_choices(const MethodSettings& c) {
   OptionRecord r;
   r.add_group("options", c.options.record());
   r.add("linear_solver", dd_opt::to_string(c.linear_solver));
@@ -190,7 +201,7 @@ class MethodRegistry {
   void add(const std::string& name, std::string description, Factory factory, LbfgsOptions defaults = {},
            std::vector<std::string> unused = {}) {
     for (const auto& field : unused)
-      if (detail::context_choices(MethodContext<P>{}).select(field).empty())
+      if (detail::context_choices(MethodSettings{}).select(field).empty())
         throw std::invalid_argument("method \"" + name + "\": unknown context field \"" + field + "\"");
     entries_[name] = {std::move(description), std::move(factory), std::move(defaults), std::move(unused)};
   }
@@ -218,7 +229,7 @@ class MethodRegistry {
     const Entry& e = entry(name);
     if (!context.objective) throw std::invalid_argument("method \"" + name + "\": no objective given");
     if (!e.unused.empty()) {
-      MethodContext<P> defaults;
+      MethodSettings defaults;
       defaults.options = e.defaults;
       const OptionRecord given = detail::context_choices(context), wanted = detail::context_choices(defaults);
       for (const auto& field : e.unused) {
@@ -233,10 +244,19 @@ class MethodRegistry {
     return e.factory(context);
   }
 
-  /// The registry with every generic method of the library.
+  /// The registry with every generic method of the library (the table in the file comment).
+  /// They are compiled once, in dd_opt::solvers, for `AnyObjective` (`generic_methods`), and run
+  /// on an `AnyObjective` view of the context's objective: the same iterates as the solvers
+  /// compiled for `P`, one indirect call per evaluation of the objective.
   static MethodRegistry with_defaults();
 
+  /// The methods of `erased`, each run on an `AnyObjective` view of the context's objective,
+  /// with the same descriptions, defaults and unused fields.
+  static MethodRegistry viewing(const MethodRegistry<AnyObjective>& erased);
+
  private:
+  template <SecondOrderObjective Q>
+  friend class MethodRegistry;
   struct Entry {
     std::string description;
     Factory factory;
@@ -255,6 +275,13 @@ class MethodRegistry {
   std::map<std::string, Entry> entries_;
 };
 
+/// The generic methods for an objective with `dofs_per_node` DOFs per node (BCQN's line search
+/// defaults depend on it: 2 selects the planar ones, anything else the volumetric ones),
+/// compiled once (src/solvers/generic_methods.cpp).
+MethodRegistry<AnyObjective> generic_methods(int dofs_per_node);
+
+extern template class MethodRegistry<AnyObjective>;
+
 /// The context fields projected Newton does not use: `MethodRegistry::add`'s `unused` for `pn`
 /// and for a problem's method made by `make_newton_method`.
 inline std::vector<std::string> newton_unused_fields() {
@@ -264,107 +291,13 @@ inline std::vector<std::string> newton_unused_fields() {
           "condition_estimate",  "bcqn"};
 }
 
-template <SecondOrderObjective P>
-std::unique_ptr<Method<P>> make_newton_method(const MethodContext<P>& c, std::string name, std::string solver_name);
+/// Projected Newton on `c.objective` as method `name` (its summaries' solver `solver_name`): for
+/// a problem whose objective's Hessian is a proxy of its own choosing (uv's and deform's `slim`,
+/// PN on SLIM's surrogate Hessian). Registered with `newton_unused_fields()`. Compiled once.
+std::unique_ptr<Method<AnyObjective>> make_newton_method(const MethodContext<AnyObjective>& c, std::string name,
+                                                         std::string solver_name);
 
 namespace detail {
-
-template <SecondOrderObjective P>
-class NewtonMethod final : public Method<P> {
- public:
-  NewtonMethod(const MethodContext<P>& c, std::string name, std::string solver_name)
-      : objective_(*c.objective), name_(std::move(name)), solver_name_(std::move(solver_name)) {
-    static_cast<SolverOptions&>(options_) = c.options;
-    options_.linear_solver = c.linear_solver;
-    options_.fallback = c.fallback;
-  }
-  std::string name() const override { return name_; }
-  SolverSummary solve(Vector& x) override { return solve_projected_newton(objective_, x, options_, solver_name_); }
-  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
-
- private:
-  const P& objective_;
-  std::string name_, solver_name_;
-  ProjectedNewtonOptions options_;
-};
-
-template <SecondOrderObjective P, class Op>
-class LbfgsMethod final : public Method<P> {
- public:
-  LbfgsMethod(std::string name, const P& objective, Op op, LbfgsOptions options)
-      : name_(std::move(name)), objective_(objective), op_(std::move(op)), options_(std::move(options)) {}
-  std::string name() const override { return name_; }
-  SolverSummary solve(Vector& x) override { return solve_lbfgs(objective_, x, op_, options_, name_); }
-  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
-  void refresh_at(const Vector& x) override {
-    if constexpr (RefreshableOperator<Op, P>) {
-      PhaseTimes t;
-      op_.refresh(objective_, x, t);
-    }
-  }
-  const Decomposition* decomposition() const override {
-    if constexpr (requires(const Op& op) { op.decomposition(); })
-      return &op_.decomposition();
-    else
-      return nullptr;
-  }
-
- private:
-  std::string name_;
-  const P& objective_;
-  Op op_;
-  LbfgsOptions options_;
-};
-
-template <SecondOrderObjective P>
-class GsddMethod final : public Method<P> {
- public:
-  GsddMethod(const P& objective, DecomposedInverse<P> op, GsddOptions options)
-      : objective_(objective), op_(std::move(op)), options_(std::move(options)) {}
-  std::string name() const override { return "gsdd"; }
-  SolverSummary solve(Vector& x) override { return solve_gsdd(objective_, x, op_, options_, "gsdd"); }
-  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
-  void refresh_at(const Vector& x) override {
-    PhaseTimes t;
-    op_.refresh(objective_, x, t);
-  }
-  const Decomposition* decomposition() const override { return &op_.decomposition(); }
-
- private:
-  const P& objective_;
-  DecomposedInverse<P> op_;
-  GsddOptions options_;
-};
-
-template <SecondOrderObjective P>
-class AqpMethod final : public Method<P> {
- public:
-  AqpMethod(const P& objective, FixedMatrixInverse proxy, AqpOptions options)
-      : objective_(objective), proxy_(std::move(proxy)), options_(std::move(options)) {}
-  std::string name() const override { return "aqp"; }
-  SolverSummary solve(Vector& x) override { return solve_aqp(objective_, x, proxy_, options_, "aqp"); }
-  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
-
- private:
-  const P& objective_;
-  FixedMatrixInverse proxy_;
-  AqpOptions options_;
-};
-
-template <SecondOrderObjective P>
-class BcqnMethod final : public Method<P> {
- public:
-  BcqnMethod(const P& objective, FixedMatrixInverse proxy, BcqnOptions options)
-      : objective_(objective), proxy_(std::move(proxy)), options_(std::move(options)) {}
-  std::string name() const override { return "bcqn"; }
-  SolverSummary solve(Vector& x) override { return solve_bcqn(objective_, x, proxy_, options_, "bcqn"); }
-  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
-
- private:
-  const P& objective_;
-  FixedMatrixInverse proxy_;
-  BcqnOptions options_;
-};
 
 /// The dimension BCQN's line search is chosen for: the objective's DOFs per node where it
 /// declares them (`P::kDofsPerNode`), else 3.
@@ -374,6 +307,34 @@ constexpr int bcqn_dimension() {
     return P::kDofsPerNode;
   else
     return 3;
+}
+
+/// A method of `AnyObjective` run for a `P`: it owns the view its method keeps a reference to.
+template <SecondOrderObjective P>
+class ViewingMethod final : public Method<P> {
+ public:
+  ViewingMethod(std::unique_ptr<const AnyObjective> view, std::unique_ptr<Method<AnyObjective>> method)
+      : view_(std::move(view)), method_(std::move(method)) {}
+  std::string name() const override { return method_->name(); }
+  SolverSummary solve(Vector& x) override { return method_->solve(x); }
+  void set_stopping(const StoppingCriteria& stopping) override { method_->set_stopping(stopping); }
+  void refresh_at(const Vector& x) override { method_->refresh_at(x); }
+  const Decomposition* decomposition() const override { return method_->decomposition(); }
+
+ private:
+  std::unique_ptr<const AnyObjective> view_;  // declared first: destroyed after the method
+  std::unique_ptr<Method<AnyObjective>> method_;
+};
+
+/// `make(erased)` for the context `c` seen through an `AnyObjective`, as a `Method<P>`.
+template <SecondOrderObjective P, class ErasedFactory>
+std::unique_ptr<Method<P>> view_method(const MethodContext<P>& c, const ErasedFactory& make) {
+  auto view = std::make_unique<const AnyObjective>(*c.objective);
+  MethodContext<AnyObjective> erased;
+  static_cast<MethodSettings&>(erased) = c;
+  erased.objective = view.get();
+  std::unique_ptr<Method<AnyObjective>> method = make(erased);
+  return std::make_unique<ViewingMethod<P>>(std::move(view), std::move(method));
 }
 
 template <SecondOrderObjective P>
@@ -404,118 +365,31 @@ Decomposition decompose(const MethodContext<P>& c, const char* method, Decomposi
 
 }  // namespace detail
 
-/// Projected Newton on `c.objective` as method `name` (its summaries' solver `solver_name`): for
-/// a problem whose objective's Hessian is a proxy of its own choosing (uv's and deform's `slim`,
-/// PN on SLIM's surrogate Hessian). Registered with `newton_unused_fields()`.
+/// `make_newton_method` for an objective of a problem's own type, run on a view of it.
 template <SecondOrderObjective P>
+  requires(!std::same_as<P, AnyObjective>)
 std::unique_ptr<Method<P>> make_newton_method(const MethodContext<P>& c, std::string name, std::string solver_name) {
-  return std::make_unique<detail::NewtonMethod<P>>(c, std::move(name), std::move(solver_name));
+  return detail::view_method(c, [&](const MethodContext<AnyObjective>& erased) {
+    return make_newton_method(erased, std::move(name), std::move(solver_name));
+  });
+}
+
+template <SecondOrderObjective P>
+MethodRegistry<P> MethodRegistry<P>::viewing(const MethodRegistry<AnyObjective>& erased) {
+  MethodRegistry r;
+  for (const auto& [name, e] : erased.entries_) {
+    Factory factory = [make = e.factory](const MethodContext<P>& c) { return detail::view_method(c, make); };
+    r.entries_[name] = {e.description, std::move(factory), e.defaults, e.unused};
+  }
+  return r;
 }
 
 template <SecondOrderObjective P>
 MethodRegistry<P> MethodRegistry<P>::with_defaults() {
-  MethodRegistry r;
-  // What each method does not use, refused by `create` when set (see the file comment). Every
-  // method uses options.stopping, options.line_search, options.callback, options.keep_records.
-  const std::vector<std::string> initial_step = {"options.initial_step", "options.model_step_min",
-                                                 "options.model_step_max"};  // no model Hessian
-  const std::vector<std::string> not_lbfgs = {"options.history", "options.initial_step", "options.model_step_min",
-                                              "options.model_step_max", "options.curvature_threshold"};
-  auto join = [](std::vector<std::string> a, const std::vector<std::string>& b) {
-    a.insert(a.end(), b.begin(), b.end());
-    return a;
-  };
-  r.add("pn", "projected Newton: Hessian assembled and factorized every iteration",
-        [](const MethodContext<P>& c) { return make_newton_method(c, "pn", "PN"); }, {}, newton_unused_fields());
-  r.add("lbfgs", "L-BFGS with a scaled-identity initial inverse Hessian", [](const MethodContext<P>& c) {
-    return std::make_unique<detail::LbfgsMethod<P, ScaledIdentityInverse>>("lbfgs", *c.objective,
-                                                                            ScaledIdentityInverse{}, c.options);
-  }, {}, join(initial_step, {"options.in_solve_refresh", "linear_solver", "fallback", "refresh", "overlap_layers",
-                             "coarse_basis", "condition_estimate", "bcqn"}));
-  r.add("lbfgs-h", "L-BFGS whose initial inverse Hessian is the lagged Hessian, factorized once per solve",
-        [](const MethodContext<P>& c) {
-          return std::make_unique<detail::LbfgsMethod<P, LaggedHessianInverse<P>>>(
-              "lbfgs-h", *c.objective, LaggedHessianInverse<P>(c.refresh, c.linear_solver, c.fallback), c.options);
-        },
-        {}, {"overlap_layers", "coarse_basis", "condition_estimate", "bcqn"});
-  r.add("lbfgs-pd", "L-BFGS whose initial inverse Hessian is a constant matrix (Liu et al. 2017: M + h^2 L)",
-        [](const MethodContext<P>& c) {
-          if (!c.constant_matrix) throw std::invalid_argument("method \"lbfgs-pd\" needs the problem's constant matrix");
-          return std::make_unique<detail::LbfgsMethod<P, FixedMatrixInverse>>(
-              "lbfgs-pd", *c.objective,
-              FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver), c.options);
-        },
-        {}, join(initial_step, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis",
-                                "condition_estimate", "bcqn"}));
-  r.add("aqp",
-        "AQP (Kovalsky et al. 2016): gradient descent preconditioned by the constant matrix, with momentum",
-        [](const MethodContext<P>& c) {
-          if (!c.constant_matrix) throw std::invalid_argument("method \"aqp\" needs the problem's constant matrix");
-          AqpOptions o;
-          static_cast<SolverOptions&>(o) = c.options;
-          o.condition_estimate = c.condition_estimate;
-          return std::make_unique<detail::AqpMethod<P>>(
-              *c.objective, FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver),
-              std::move(o));
-        },
-        {}, join(not_lbfgs, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis", "bcqn"}));
-  r.add("lbfgs-hi",
-        "L-BFGS whose initial inverse Hessian is an incomplete Cholesky factor of the lagged Hessian, "
-        "refactorized once per solve",
-        [](const MethodContext<P>& c) {
-          return std::make_unique<detail::LbfgsMethod<P, IncompleteCholeskyInverse<P>>>(
-              "lbfgs-hi", *c.objective, IncompleteCholeskyInverse<P>(c.refresh), c.options);
-        },
-        {}, {"linear_solver", "fallback", "overlap_layers", "coarse_basis", "condition_estimate", "bcqn"});
-  // overlap_layers: refused by detail::decompose with its own message (non-overlapping layout).
-  r.add("lbfgs-jh", "L-BFGS with a block-Jacobi lagged Hessian on a METIS node partition",
-        [](const MethodContext<P>& c) {
-          Decomposition d = detail::decompose(c, "lbfgs-jh", DecompositionLayout::kNonOverlapping);
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
-          return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
-              "lbfgs-jh", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
-        },
-        {}, {"coarse_basis", "condition_estimate", "bcqn"});
-  // DOT's defaults are dot_default_options(); the caller's options are used as given.
-  r.add("dot", "DOT: L-BFGS with an overlapping domain-decomposed lagged Hessian (METIS dual-graph partition)",
-        [](const MethodContext<P>& c) {
-          Decomposition d = detail::decompose(c, "dot", DecompositionLayout::kOverlapping);
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, c.coarse_basis, c.fallback};
-          return std::make_unique<detail::LbfgsMethod<P, DecomposedInverse<P>>>(
-              "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
-        },
-        dot_default_options(), {"condition_estimate", "bcqn"});
-  r.add("gsdd",
-        "GSDD: Gauss-Seidel sweeps of block-preconditioned gradient descent over DOT's decomposition and "
-        "lagged subdomain matrices",
-        [](const MethodContext<P>& c) {
-          Decomposition d = detail::decompose(c, "gsdd", DecompositionLayout::kOverlapping);
-          GsddOptions o;
-          static_cast<SolverOptions&>(o) = c.options;
-          o.in_solve_refresh = c.options.in_solve_refresh;
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
-          return std::make_unique<detail::GsddMethod<P>>(
-              *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));
-        },
-        {}, join(not_lbfgs, {"coarse_basis", "condition_estimate", "bcqn"}));
-  r.add("bcqn",
-        "BCQN (Zhu et al. 2018): L-BFGS on the constant matrix with secant pairs blended toward it and "
-        "barrier-cured directions",
-        [](const MethodContext<P>& c) {
-          if (!c.constant_matrix) throw std::invalid_argument("method \"bcqn\" needs the problem's constant matrix");
-          BcqnOptions o;
-          static_cast<LbfgsOptions&>(o) = c.options;
-          o.bcqn = c.bcqn;
-          std::string error;
-          if (!o.bcqn.validate(&error)) throw std::invalid_argument("method \"bcqn\": " + error);
-          return std::make_unique<detail::BcqnMethod<P>>(
-              *c.objective, FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver),
-              std::move(o));
-        },
-        bcqn_default_options(detail::bcqn_dimension<P>()),
-        join(initial_step, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis",
-                            "condition_estimate"}));
-  return r;
+  if constexpr (std::same_as<P, AnyObjective>)
+    return generic_methods(detail::bcqn_dimension<P>());
+  else
+    return viewing(generic_methods(detail::bcqn_dimension<P>()));
 }
 
 }  // namespace dd_opt
