@@ -3,7 +3,7 @@
 #   make test     # the whole test suite: release build + ctest, then ASan/UBSan build + ctest
 # Other targets: deps, build, build-<preset>, test-<preset> (preset: release, debug, asan),
 # build-fuzz, fuzz (each reader fuzzer for a bounded number of executions; part of `make test`),
-# fuzz-long (>= 10^6 executions each), bench, bench-large, clean. Every target stops at the first
+# fuzz-long (>= 10^6 executions each), bench, bench-large, bench-isotropic, clean. Every target stops at the first
 # failing command with a non-zero status.
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -25,6 +25,10 @@ BENCH_CMD ?= ./build/release/apps/dd_opt bench $(BENCH_SCENES) --data-dir $(DATA
 BENCH_LARGE_CMD ?= ./build/release/apps/dd_opt bench bench/scenes/armadillo310K_stretch_DOT.txt --data-dir $(DATA_DIR) \
                    --out bench_large_out --frames 10 --repeats 3 --methods dot,pn,lbfgs-pd,lbfgs-h
 
+# `make bench-isotropic`: ns/element of the isotropic energies (problems/isotropic/bench_isotropic.cpp):
+# elements, repetitions.
+BENCH_ISOTROPIC_ARGS ?= 50000 7
+
 # `make fuzz` / `make fuzz-long`: the libFuzzer targets of fuzz/ (preset `fuzz`, clang-14), run by
 # fuzz/run.sh: executions per fuzzer, wall-clock cap per fuzzer (s, 0 = none), largest input (bytes).
 FUZZ_RUNS ?= 20000
@@ -33,7 +37,7 @@ FUZZ_LONG_RUNS ?= 1000000
 FUZZ_LONG_TIME ?= 0
 FUZZ_ARGS ?=
 
-.PHONY: deps build demo test bench bench-large clean build-fuzz fuzz fuzz-long $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
+.PHONY: deps build demo test bench bench-large bench-isotropic clean build-fuzz fuzz fuzz-long $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
 
 deps:
 	bash scripts/install-deps.sh
@@ -72,6 +76,10 @@ bench: build-release
 
 bench-large: build-release
 	$(BENCH_LARGE_CMD)
+
+bench-isotropic: build-release
+	cmake --build --preset release --target bench_isotropic
+	./build/release/problems/isotropic/bench_isotropic $(BENCH_ISOTROPIC_ARGS)
 
 clean:
 	rm -rf $(addprefix build/,$(PRESETS) fuzz)
