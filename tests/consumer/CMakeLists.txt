@@ -31,7 +31,9 @@ add_test(NAME install:consumer
     "-DEXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
     ${_dd_opt_python_args}
     -P "${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake")
-set_tests_properties(install:consumer PROPERTIES LABELS install TIMEOUT 600)
+# COST: one of the longest tests (a configure and build of its own), started first so that it
+# runs beside the others instead of after them.
+set_tests_properties(install:consumer PROPERTIES LABELS install TIMEOUT 600 COST 1000)
 unset(_dd_opt_bt)
 unset(_dd_opt_with_components)
 unset(_dd_opt_python_args)
