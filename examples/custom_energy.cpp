@@ -9,6 +9,8 @@
 #include "dd_opt/solvers/lbfgs.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 
+#include <Eigen/LU>  // inverse() and determinant() of the rest-shape matrices
+
 #include <array>
 #include <cmath>
 #include <cstdint>

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace dd_opt {
 
@@ -26,6 +27,23 @@ std::optional<double> largest_eigenvalue(const SparseMatrix& lower, double relat
   lanczos.compute(Spectra::SortRule::LargestAlge, 1000, relative_tolerance);
   if (lanczos.info() != Spectra::CompInfo::Successful) return std::nullopt;
   return lanczos.eigenvalues()[0];
+}
+
+SymmetricEigen symmetric_eigen(const Eigen::MatrixXd& A, bool with_vectors) {
+  SymmetricEigen result;
+  const Eigen::Index n = A.rows();
+  const auto not_a_number = [&] {
+    result.values = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+    if (with_vectors) result.vectors = Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN());
+    return result;
+  };
+  if (!Eigen::MatrixXd(A.triangularView<Eigen::Lower>()).allFinite()) return not_a_number();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A, with_vectors ? Eigen::ComputeEigenvectors
+                                                                            : Eigen::EigenvaluesOnly);
+  if (eig.info() != Eigen::Success) return not_a_number();
+  result.values = eig.eigenvalues();
+  if (with_vectors) result.vectors = eig.eigenvectors();
+  return result;
 }
 
 }  // namespace dd_opt

@@ -4,6 +4,7 @@
 // symmetry and positive definiteness checked on the whole free subspace, not on sample vectors.
 
 #include "dd_opt/core/types.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "dd_opt/solvers/summary.hpp"
 
 #include <Eigen/Dense>
@@ -19,8 +20,7 @@ struct DenseOperator {
   double asymmetry() const { return (matrix - matrix.transpose()).norm() / matrix.norm(); }
   /// Eigenvalues of the symmetric part, ascending.
   Eigen::VectorXd eigenvalues() const {
-    const Eigen::MatrixXd sym = 0.5 * (matrix + matrix.transpose());
-    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues();
+    return dd_opt::symmetric_eigen(0.5 * (matrix + matrix.transpose()), false).values;
   }
 };
 

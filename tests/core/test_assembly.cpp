@@ -3,9 +3,13 @@
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
 #include "dd_opt/energy/nodal_quadratic.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "spring_net.hpp"
 
 #include <tbb/global_control.h>
+
+#include <cmath>
+#include <limits>
 
 using namespace dd_opt;
 using test_support::Springs;
@@ -137,4 +141,89 @@ TEST_CASE("the line search clamps to the feasible step and reports why it fails"
   std::string why;
   CHECK_FALSE(bad.validate(&why));
   CHECK(why.find("shrink") != std::string::npos);
+}
+
+namespace {
+/// One two-DOF element, f = ½ xᵀAx, with each derivative it reports optionally wrong: a checker
+/// that passes it must fail it once a defect is switched on.
+struct DefectiveQuadratic {
+  static constexpr int kNodes = 1;
+  static constexpr int kDofsPerNode = 2;
+  using V = ElementVector<DefectiveQuadratic>;
+  using M = ElementMatrix<DefectiveQuadratic>;
+  M A = (M() << 2.0, 0.5, 0.5, 1.0).finished();
+  double gradient_error = 0.0;  ///< added to the gradient's first entry
+  double exact_error = 0.0;     ///< added to the exact Hessian's (0, 0) entry
+  bool indefinite_projection = false;
+  bool asymmetric_projection = false;
+
+  Index num_elements() const { return 1; }
+  std::array<Index, 1> element_nodes(Index) const { return {0}; }
+  double eval(Index, const V& x, V* g, M* H) const {
+    if (g) *g = A * x + V(gradient_error, 0.0);
+    if (H) {
+      *H = A;
+      if (indefinite_projection) (*H)(1, 1) = -1.0;
+      if (asymmetric_projection) (*H)(0, 1) += 0.1;
+    }
+    return 0.5 * x.dot(A * x);
+  }
+  void exact_hessian(Index, const V&, M& H) const { H = A + (M() << exact_error, 0, 0, 0).finished(); }
+};
+}  // namespace
+
+TEST_CASE("check_element_derivatives fails a wrong gradient, a wrong exact Hessian and a non-PSD or asymmetric projection") {
+  const DefectiveQuadratic::V x(0.3, -0.7);
+  DefectiveQuadratic energy;
+  FiniteDifferenceReport r = check_element_derivatives(energy, 0, x);
+  CHECK(r.ok());
+  CHECK(r.hessian_checked);
+  CHECK(r.min_projected_eigenvalue == doctest::Approx(1.5 - std::sqrt(0.5)));
+
+  energy.gradient_error = 1e-3;
+  r = check_element_derivatives(energy, 0, x);
+  CHECK_FALSE(r.gradient_ok);
+  CHECK(r.message.find("gradient differs") != std::string::npos);
+
+  energy = DefectiveQuadratic{};
+  energy.exact_error = 1e-3;
+  r = check_element_derivatives(energy, 0, x);
+  CHECK(r.gradient_ok);
+  CHECK_FALSE(r.hessian_ok);
+  CHECK(r.message.find("exact Hessian differs") != std::string::npos);
+
+  energy = DefectiveQuadratic{};
+  energy.indefinite_projection = true;
+  r = check_element_derivatives(energy, 0, x);
+  CHECK(r.hessian_ok);
+  CHECK_FALSE(r.projected_hessian_ok);
+  CHECK(r.min_projected_eigenvalue < 0.0);
+  CHECK(r.message.find("has eigenvalue") != std::string::npos);
+
+  energy = DefectiveQuadratic{};
+  energy.asymmetric_projection = true;
+  r = check_element_derivatives(energy, 0, x);
+  CHECK_FALSE(r.projected_hessian_ok);
+  CHECK(r.message.find("not symmetric") != std::string::npos);
+}
+
+TEST_CASE("symmetric_eigen: ascending values, orthonormal vectors that rebuild the matrix from its lower triangle, NaN for a non-finite entry") {
+  Eigen::MatrixXd A(3, 3);
+  A << 4.0, 99.0, 99.0,  // the upper triangle is not read
+      1.0, 3.0, 99.0,    //
+      0.5, -2.0, 1.0;
+  const Eigen::MatrixXd sym = A.selfadjointView<Eigen::Lower>();
+  const SymmetricEigen eig = symmetric_eigen(A);
+  REQUIRE(eig.values.size() == 3);
+  CHECK(eig.values[0] <= eig.values[1]);
+  CHECK(eig.values[1] <= eig.values[2]);
+  CHECK((eig.vectors.transpose() * eig.vectors - Eigen::MatrixXd::Identity(3, 3)).norm() < 1e-14);
+  CHECK((eig.vectors * eig.values.asDiagonal() * eig.vectors.transpose() - sym).norm() < 1e-13 * sym.norm());
+  CHECK(symmetric_eigen(A, false).values == eig.values);
+  CHECK(symmetric_eigen(A, false).vectors.size() == 0);
+  A(2, 1) = std::numeric_limits<double>::quiet_NaN();
+  const SymmetricEigen bad = symmetric_eigen(A);
+  CHECK(bad.values.size() == 3);
+  CHECK(bad.values.array().isNaN().all());
+  CHECK(bad.vectors.array().isNaN().all());
 }

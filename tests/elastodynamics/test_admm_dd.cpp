@@ -10,9 +10,9 @@
 #include "dd_opt/elastodynamics/admm_dd.hpp"
 #include "dd_opt/elastodynamics/simulate.hpp"
 #include "dd_opt/elastodynamics/simulation.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <tbb/global_control.h>
 
 using namespace dd_opt;
@@ -115,7 +115,7 @@ TEST_CASE("ADMM-DD's weights: H_i^local + K_i is DOT's subdomain matrix, K_i is 
       }
     CHECK(off_interface == 0.0);
     CHECK(on_interface > 0.0);
-    const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Kd).eigenvalues();
+    const Eigen::VectorXd eig = dd_opt::symmetric_eigen(Kd, false).values;
     CHECK(eig.minCoeff() >= -1e-12 * eig.maxCoeff());
   }
 }

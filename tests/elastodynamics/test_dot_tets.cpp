@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include "dd_opt/initial_inverse/decomposed_inverse.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "dd_opt/elastodynamics/masses.hpp"
 #include "dd_opt/elastodynamics/admm_pd.hpp"
 #include "dd_opt/elastodynamics/simulate.hpp"
@@ -146,7 +147,7 @@ TEST_CASE("3D tets, 3 DOFs per node: DOT's subdomain matrices of the time-step H
   }
   CHECK((A - A.transpose()).norm() <= 1e-10 * A.norm());
   const Eigen::VectorXd lambda =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (A + A.transpose()), Eigen::EigenvaluesOnly).eigenvalues();
+      dd_opt::symmetric_eigen(0.5 * (A + A.transpose()), false).values;
   MESSAGE("tet box, 3 subdomains: DOT operator eigenvalues in [" << lambda[0] << ", " << lambda[lambda.size() - 1] << "]");
   CHECK(lambda[0] > 1e-10 * lambda[lambda.size() - 1]);
   CHECK(on_fixed == 0.0);

@@ -8,12 +8,11 @@
 
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/isotropic/laplacian.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "dd_opt/solvers/aqp.hpp"
 #include "dd_opt/solvers/bcqn.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 #include "isotropic_test_support.hpp"
-
-#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <vector>
@@ -260,7 +259,7 @@ TEST_CASE("bcqn_blend_scale is BCQN's lambda_max(L) / V for a proxy that is a mu
   SparseMatrix twice_l = isotropic::rest_laplacian(objective.term<0>(), problem.n, &problem.node_fixed, 2.0);
   twice_l *= 2.0;
   const double dense_max =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(symmetric_from_lower(twice_l))).eigenvalues().maxCoeff();
+      dd_opt::symmetric_eigen(Eigen::MatrixXd(symmetric_from_lower(twice_l)), false).values.maxCoeff();
   const double area = problem.area(objective);
   CHECK(bcqn_blend_scale(twice_l, 1.0, area, 2) == doctest::Approx(dense_max / area).epsilon(1e-6));
   // For 8 · Σ A G Gᵀ = 4 · (2L), SD's proxy, the same β: scale · yᵀ(4 · 2L s) = λ_max(2L) yᵀ(2L s) / V.

@@ -7,9 +7,8 @@
 #include <doctest/doctest.h>
 
 #include "dd_opt/diff/finite_difference.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "isotropic_test_support.hpp"
-
-#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <string>
@@ -173,9 +172,9 @@ TEST_CASE_TEMPLATE("isotropic models: projected dP/dF is the exact PSD projectio
     const double v0 = density_derivatives(model, F, &P, &exact, Projection::kNone);
     const double v1 = density_derivatives(model, F, nullptr, &projected, Projection::kClampNegative);
     CHECK(v0 == v1);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, n, n>> eig(exact);
+    const dd_opt::SymmetricEigen eig = dd_opt::symmetric_eigen(exact);
     const Eigen::Matrix<double, n, n> reference =
-        eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).asDiagonal() * eig.eigenvectors().transpose();
+        eig.vectors * eig.values.cwiseMax(0.0).asDiagonal() * eig.vectors.transpose();
     CHECK((projected - reference).norm() <= 1e-10 * exact.norm());
     CHECK((projected - projected.transpose()).norm() == 0.0);
   }

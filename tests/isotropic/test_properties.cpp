@@ -5,9 +5,8 @@
 
 #include <doctest/doctest.h>
 
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "isotropic_test_support.hpp"
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -45,8 +44,8 @@ Eigen::Matrix<double, d * d, d * d> exact_tangent(const Model& model, const Mat<
 template <class Model, int d>
 std::vector<double> tangent_spectrum(const Model& model, const Vec<d>& sigma, Rng& rng) {
   const auto C = exact_tangent<Model, d>(model, rng.with_singular_values<d>(sigma));
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, d * d, d * d>> eig(C);
-  std::vector<double> v(eig.eigenvalues().data(), eig.eigenvalues().data() + d * d);
+  const Eigen::VectorXd eig = dd_opt::symmetric_eigen(C, false).values;
+  std::vector<double> v(eig.data(), eig.data() + d * d);
   return v;
 }
 
@@ -210,9 +209,9 @@ TEST_CASE("the analytic scaling, flip and twist eigensystems of the distortion e
     Mat<2> S;
     S << 2 * b / (a * a * a), -(1 / (a * a) + 1 / (b * b)), -(1 / (a * a) + 1 / (b * b)), 2 * a / (b * b * b);
     CHECK(S.determinant() == doctest::Approx(-std::pow(a * a - b * b, 2) / std::pow(a * b, 4)).scale(1.0));
-    Eigen::SelfAdjointEigenSolver<Mat<2>> se(S);
+    const Eigen::VectorXd se = dd_opt::symmetric_eigen(S, false).values;
     check_same_spectrum(tangent_spectrum<Mips, 2>({}, Vec<2>(a, b), rng),
-                        {se.eigenvalues()[0], se.eigenvalues()[1], std::pow(a + b, 2) / std::pow(a * b, 2),
+                        {se[0], se[1], std::pow(a + b, 2) / std::pow(a * b, 2),
                          -std::pow(a - b, 2) / std::pow(a * b, 2)});
   }
   // At rest SD's non-rotational eigenvalues are 8 and the twists 0.

@@ -7,9 +7,9 @@
 
 #include "dd_opt/assembly/element_objective.hpp"
 #include "dd_opt/diff/finite_difference.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "isotropic_test_support.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include <cmath>
@@ -183,8 +183,8 @@ TEST_CASE("SimplexEnergy in ElementObjective: gradient, PSD Hessian, translation
   const double f = objective.value_gradient_hessian(x, g, H);
   CHECK(f == doctest::Approx(objective.value(x)));
   const Eigen::MatrixXd Hd = Eigen::MatrixXd(dd_opt::symmetric_from_lower(H));
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hd);
-  CHECK(eig.eigenvalues().minCoeff() >= -1e-10 * eig.eigenvalues().maxCoeff());
+  const Eigen::VectorXd eig = dd_opt::symmetric_eigen(Hd, false).values;
+  CHECK(eig.minCoeff() >= -1e-10 * eig.maxCoeff());
   // Translations are in the kernel of the Hessian and leave the energy unchanged.
   for (int k = 0; k < 3; ++k) {
     dd_opt::Vector t = dd_opt::Vector::Zero(3 * n);
@@ -218,8 +218,8 @@ TEST_CASE("SimplexEnergy with the secant Hessian: PSD, translation kernel, same 
   CHECK((ga - gb).norm() == 0.0);
   const Eigen::MatrixXd Hd = Eigen::MatrixXd(dd_opt::symmetric_from_lower(Ha));
   CHECK((Hd - Eigen::MatrixXd(dd_opt::symmetric_from_lower(Hb))).norm() > 1e-6 * Hd.norm());
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hd);
-  CHECK(eig.eigenvalues().minCoeff() >= -1e-10 * eig.eigenvalues().maxCoeff());
+  const Eigen::VectorXd eig = dd_opt::symmetric_eigen(Hd, false).values;
+  CHECK(eig.minCoeff() >= -1e-10 * eig.maxCoeff());
   for (int k = 0; k < 3; ++k) {
     dd_opt::Vector t = dd_opt::Vector::Zero(3 * n);
     for (dd_opt::Index v = 0; v < n; ++v) t[3 * v + k] = 1.0;
@@ -273,8 +273,8 @@ void check_collapsed(const Model& model) {
     CHECK(H.allFinite());
     CHECK(He.allFinite());
     CHECK(v == element.energy.eval(0, x, nullptr, nullptr));
-    Eigen::SelfAdjointEigenSolver<typename SimplexEnergy<Model, d>::ElementMatrix> eig(H);
-    CHECK(eig.eigenvalues().minCoeff() >= -1e-12 * std::max(1.0, H.norm()));
+    const Eigen::VectorXd eig = dd_opt::symmetric_eigen(H, false).values;
+    CHECK(eig.minCoeff() >= -1e-12 * std::max(1.0, H.norm()));
   }
 }
 }  // namespace
@@ -418,9 +418,9 @@ void check_slim_hessian(const Model& model) {
   REQUIRE(R.determinant() > 0.0);
   const V x_R = element.dofs(R);
   CHECK((H * (x - x_R) - g).norm() <= 1e-10 * g.norm());
-  Eigen::SelfAdjointEigenSolver<M> eig(H);
-  CHECK(eig.eigenvalues().minCoeff() >= -1e-12 * eig.eigenvalues().maxCoeff());
-  CHECK(eig.eigenvalues()(d) > 1e-8 * eig.eigenvalues().maxCoeff());  // only the d translations vanish
+  const Eigen::VectorXd eig = dd_opt::symmetric_eigen(H, false).values;
+  CHECK(eig.minCoeff() >= -1e-12 * eig.maxCoeff());
+  CHECK(eig(d) > 1e-8 * eig.maxCoeff());  // only the d translations vanish
   for (int k = 0; k < d; ++k) {
     V t = V::Zero();
     for (int a = 0; a <= d; ++a) t[a * d + k] = 1.0;

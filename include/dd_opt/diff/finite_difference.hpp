@@ -11,9 +11,8 @@
 /// Errors are measured norm-wise: `‖a − b‖ ≤ rtol · max(‖a‖, ‖b‖) + atol`.
 
 #include "dd_opt/energy/element_energy.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "dd_opt/objective/objective.hpp"
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <limits>
@@ -51,17 +50,78 @@ inline bool close_enough(double err_abs, double scale, const FiniteDifferenceOpt
 inline double relative(double err_abs, double scale) { return err_abs / std::max(scale, 1e-300); }
 }  // namespace detail
 
+namespace detail {
+
+/// The element derivatives gathered by `check_element_derivatives`, as dynamic-size matrices:
+/// the comparisons below are compiled once per translation unit, not once per element size, and
+/// their eigenvalues are `dd_opt::linear`'s (`symmetric_eigen`, compiled once).
+struct ElementDerivativeSamples {
+  Eigen::VectorXd gradient;              ///< from `eval`
+  Eigen::MatrixXd projected_hessian;     ///< from `eval`
+  Eigen::VectorXd gradient_fd;           ///< central differences of the value
+  Eigen::MatrixXd hessian_fd;            ///< central differences of the gradient
+  const Eigen::MatrixXd* exact_hessian;  ///< `exact_hessian`, or null where the energy has none
+};
+
+inline FiniteDifferenceReport compare_element_derivatives(const ElementDerivativeSamples& s,
+                                                          const FiniteDifferenceOptions& options) {
+  FiniteDifferenceReport report;
+  std::ostringstream msg;
+  const Eigen::VectorXd& g = s.gradient;
+  const Eigen::MatrixXd& Hp = s.projected_hessian;
+  const double gscale = std::max(g.norm(), s.gradient_fd.norm());
+  const double gerr = (g - s.gradient_fd).norm();
+  report.gradient_error = relative(gerr, gscale);
+  report.gradient_ok = close_enough(gerr, gscale, options);
+  if (!report.gradient_ok) msg << "gradient differs from finite differences by " << report.gradient_error << "; ";
+
+  // Projected Hessian: symmetric and PSD.
+  const double hscale = std::max(Hp.norm(), 1e-300);
+  const double asym = (Hp - Hp.transpose()).norm();
+  report.min_projected_eigenvalue = symmetric_eigen(0.5 * (Hp + Hp.transpose()), false).values.minCoeff();
+  if (asym > 1e-10 * hscale + options.absolute_tolerance) {
+    report.projected_hessian_ok = false;
+    msg << "projected Hessian is not symmetric (" << asym << "); ";
+  }
+  if (report.min_projected_eigenvalue < -options.psd_tolerance * hscale - options.absolute_tolerance) {
+    report.projected_hessian_ok = false;
+    msg << "projected Hessian has eigenvalue " << report.min_projected_eigenvalue << "; ";
+  }
+
+  if (s.exact_hessian) {
+    const Eigen::MatrixXd& H = *s.exact_hessian;
+    report.hessian_checked = true;
+    const double scale = std::max(H.norm(), s.hessian_fd.norm());
+    const double err = (H - s.hessian_fd).norm();
+    report.hessian_error = relative(err, scale);
+    report.hessian_ok = close_enough(err, scale, options);
+    if (!report.hessian_ok) msg << "exact Hessian differs from finite differences by " << report.hessian_error << "; ";
+    // Where the exact Hessian is already PSD, the projection must not change it.
+    const double exact_min = symmetric_eigen(0.5 * (H + H.transpose()), false).values.minCoeff();
+    if (exact_min > 1e-8 * std::max(H.norm(), 1e-300)) {
+      const double diff = (H - Hp).norm();
+      if (!close_enough(diff, std::max(H.norm(), 1e-300), options)) {
+        report.projected_hessian_ok = false;
+        msg << "projected Hessian differs from the exact one although the latter is PSD (" << diff << "); ";
+      }
+    }
+  }
+  report.message = msg.str();
+  return report;
+}
+
+}  // namespace detail
+
 /// Checks the derivatives of element `e` of `energy` at local DOFs `x`.
 template <ElementEnergy E>
 FiniteDifferenceReport check_element_derivatives(const E& energy, Index e, const ElementVector<E>& x,
                                                  const FiniteDifferenceOptions& options = {}) {
   constexpr int n = E::kNodes * E::kDofsPerNode;
-  FiniteDifferenceReport report;
-  std::ostringstream msg;
   ElementVector<E> g;
   ElementMatrix<E> Hp;
   const double f0 = energy.eval(e, x, &g, &Hp);
   if (!std::isfinite(f0)) {
+    FiniteDifferenceReport report;
     report.gradient_ok = false;
     report.message = "energy is not finite at the checked point";
     return report;
@@ -79,48 +139,13 @@ FiniteDifferenceReport check_element_derivatives(const E& energy, Index e, const
     g_fd[i] = (fp - fm) / (2 * hstep);
     H_fd.col(i) = (gp - gm) / (2 * hstep);
   }
-  const double gscale = std::max(g.norm(), g_fd.norm());
-  const double gerr = (g - g_fd).norm();
-  report.gradient_error = detail::relative(gerr, gscale);
-  report.gradient_ok = detail::close_enough(gerr, gscale, options);
-  if (!report.gradient_ok) msg << "gradient differs from finite differences by " << report.gradient_error << "; ";
-
-  // Projected Hessian: symmetric and PSD.
-  const double hscale = std::max(Hp.norm(), 1e-300);
-  const double asym = (Hp - Hp.transpose()).norm();
-  Eigen::SelfAdjointEigenSolver<ElementMatrix<E>> eig(0.5 * (Hp + Hp.transpose()));
-  report.min_projected_eigenvalue = eig.eigenvalues().minCoeff();
-  if (asym > 1e-10 * hscale + options.absolute_tolerance) {
-    report.projected_hessian_ok = false;
-    msg << "projected Hessian is not symmetric (" << asym << "); ";
-  }
-  if (report.min_projected_eigenvalue < -options.psd_tolerance * hscale - options.absolute_tolerance) {
-    report.projected_hessian_ok = false;
-    msg << "projected Hessian has eigenvalue " << report.min_projected_eigenvalue << "; ";
-  }
-
+  Eigen::MatrixXd exact;
   if constexpr (HasExactHessian<E>) {
-    report.hessian_checked = true;
     ElementMatrix<E> H;
     energy.exact_hessian(e, x, H);
-    const double scale = std::max(H.norm(), H_fd.norm());
-    const double err = (H - H_fd).norm();
-    report.hessian_error = detail::relative(err, scale);
-    report.hessian_ok = detail::close_enough(err, scale, options);
-    if (!report.hessian_ok) msg << "exact Hessian differs from finite differences by " << report.hessian_error << "; ";
-    // Where the exact Hessian is already PSD, the projection must not change it.
-    Eigen::SelfAdjointEigenSolver<ElementMatrix<E>> exact_eig(0.5 * (H + H.transpose()));
-    const double exact_min = exact_eig.eigenvalues().minCoeff();
-    if (exact_min > 1e-8 * std::max(H.norm(), 1e-300)) {
-      const double diff = (H - Hp).norm();
-      if (!detail::close_enough(diff, std::max(H.norm(), 1e-300), options)) {
-        report.projected_hessian_ok = false;
-        msg << "projected Hessian differs from the exact one although the latter is PSD (" << diff << "); ";
-      }
-    }
+    exact = H;
   }
-  report.message = msg.str();
-  return report;
+  return detail::compare_element_derivatives({g, Hp, g_fd, H_fd, HasExactHessian<E> ? &exact : nullptr}, options);
 }
 
 /// Checks every element of `energy` at the global state `x` (node-major); returns the first

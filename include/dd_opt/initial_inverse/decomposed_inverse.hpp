@@ -25,12 +25,11 @@
 
 #include "dd_opt/decomposition/decomposition.hpp"
 #include "dd_opt/linear/blas_threads.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/parallel/shared_memory_backend.hpp"
 #include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
 #include "dd_opt/linear/shifted_factorization.hpp"
-
-#include <Eigen/Eigenvalues>
 
 #include <atomic>
 #include <cstdint>
@@ -328,12 +327,12 @@ class DecomposedInverse {
     const SparseMatrix full = symmetric_from_lower(H_);
     hessian_coarse_ = full * coarse_;
     const Eigen::MatrixXd E = Eigen::MatrixXd(coarse_.transpose() * hessian_coarse_);
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(E);
-    const Eigen::VectorXd& lambda = eig.eigenvalues();
+    const SymmetricEigen eig = symmetric_eigen(E);
+    const Eigen::VectorXd& lambda = eig.values;
     const double cutoff = 1e-12 * std::max(0.0, lambda.maxCoeff());
     Eigen::VectorXd inverse(lambda.size());
     for (Eigen::Index k = 0; k < lambda.size(); ++k) inverse[k] = lambda[k] > cutoff ? 1.0 / lambda[k] : 0.0;
-    coarse_inverse_ = eig.eigenvectors() * inverse.asDiagonal() * eig.eigenvectors().transpose();
+    coarse_inverse_ = eig.vectors * inverse.asDiagonal() * eig.vectors.transpose();
   }
   Decomposition decomposition_;
   DecomposedInverseOptions options_;

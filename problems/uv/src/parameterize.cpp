@@ -9,11 +9,11 @@
 #include "dd_opt/isotropic/simplex_energy.hpp"
 #include "dd_opt/isotropic/slim.hpp"
 #include "dd_opt/isotropic/switched_model.hpp"
+#include "dd_opt/linear/eigenvalues.hpp"
 #include "dd_opt/solvers/registry.hpp"
 #include "dd_opt/solvers/summary_json.hpp"
 #include "dd_opt/stopping/characteristic_norm.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 #include <tbb/task_arena.h>
 
@@ -87,7 +87,7 @@ using Objective = UvObjective;
 /// κ of the CN test: the spectral norm of ψ's σ-Hessian at σ = 1.
 double rest_stiffness(const UvModel& model) {
   const Mat<2> S = model.d2psi<2>(Vec<2>::Ones());
-  return Eigen::SelfAdjointEigenSolver<Mat<2>>(S, Eigen::EigenvaluesOnly).eigenvalues().cwiseAbs().maxCoeff();
+  return symmetric_eigen(S, false).values.cwiseAbs().maxCoeff();
 }
 
 Eigen::MatrixXd as_uv(const Vector& x) {
