@@ -24,7 +24,8 @@ include(dd_optLibrary)
 # dd_opt::core (header-only): core/, diff/, energy/, objective/, assembly/, line_search/,
 # stopping/, parallel/. Eigen for the types; TBB because assembly and the shared-memory backend
 # use TBB's parallel_for and deterministic parallel reductions. Nothing reachable from these
-# headers includes METIS, CHOLMOD, nlohmann/json or <dlfcn.h>.
+# headers includes METIS, CHOLMOD, nlohmann/json or <dlfcn.h>. The finite-difference checks
+# (diff/finite_difference.hpp) call dd_opt::linear's compiled symmetric_eigen.
 add_library(dd_opt_core INTERFACE)
 add_library(dd_opt::core ALIAS dd_opt_core)
 set_target_properties(dd_opt_core PROPERTIES EXPORT_NAME core)

@@ -16,6 +16,7 @@
 #include "dd_opt/solvers/summary_json.hpp"
 #include "dd_opt/uv/parameterize.hpp"
 
+#include <Eigen/LU>  // determinant() of the rest-shape matrices
 #include <nlohmann/json.hpp>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace dd_opt {
 
@@ -32,6 +34,10 @@ std::optional<double> largest_eigenvalue(const SparseMatrix& lower, double relat
 SymmetricEigen symmetric_eigen(const Eigen::MatrixXd& A, bool with_vectors) {
   SymmetricEigen result;
   const Eigen::Index n = A.rows();
+  if (A.cols() != n)
+    throw std::invalid_argument("symmetric_eigen: the matrix is " + std::to_string(n) + " x " +
+                                std::to_string(A.cols()) + ", not square");
+  if (n == 0) return result;  // Eigen's solver does not take an empty matrix
   const auto not_a_number = [&] {
     result.values = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
     if (with_vectors) result.vectors = Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN());

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 using namespace dd_opt;
 using test_support::Springs;
@@ -156,6 +157,7 @@ struct DefectiveQuadratic {
   double exact_error = 0.0;     ///< added to the exact Hessian's (0, 0) entry
   bool indefinite_projection = false;
   bool asymmetric_projection = false;
+  bool nan_projection = false;
 
   Index num_elements() const { return 1; }
   std::array<Index, 1> element_nodes(Index) const { return {0}; }
@@ -165,6 +167,7 @@ struct DefectiveQuadratic {
       *H = A;
       if (indefinite_projection) (*H)(1, 1) = -1.0;
       if (asymmetric_projection) (*H)(0, 1) += 0.1;
+      if (nan_projection) (*H)(1, 0) = (*H)(0, 1) = std::numeric_limits<double>::quiet_NaN();
     }
     return 0.5 * x.dot(A * x);
   }
@@ -172,7 +175,7 @@ struct DefectiveQuadratic {
 };
 }  // namespace
 
-TEST_CASE("check_element_derivatives fails a wrong gradient, a wrong exact Hessian and a non-PSD or asymmetric projection") {
+TEST_CASE("check_element_derivatives fails a wrong gradient, a wrong exact Hessian and a non-PSD, asymmetric or non-finite projection") {
   const DefectiveQuadratic::V x(0.3, -0.7);
   DefectiveQuadratic energy;
   FiniteDifferenceReport r = check_element_derivatives(energy, 0, x);
@@ -205,9 +208,15 @@ TEST_CASE("check_element_derivatives fails a wrong gradient, a wrong exact Hessi
   r = check_element_derivatives(energy, 0, x);
   CHECK_FALSE(r.projected_hessian_ok);
   CHECK(r.message.find("not symmetric") != std::string::npos);
+
+  energy = DefectiveQuadratic{};
+  energy.nan_projection = true;
+  r = check_element_derivatives(energy, 0, x);
+  CHECK_FALSE(r.projected_hessian_ok);
+  CHECK(r.message.find("not finite") != std::string::npos);
 }
 
-TEST_CASE("symmetric_eigen: ascending values, orthonormal vectors that rebuild the matrix from its lower triangle, NaN for a non-finite entry") {
+TEST_CASE("symmetric_eigen: ascending values, orthonormal vectors that rebuild the matrix from its lower triangle, NaN for a non-finite entry, nothing for an empty matrix, an error for a non-square one") {
   Eigen::MatrixXd A(3, 3);
   A << 4.0, 99.0, 99.0,  // the upper triangle is not read
       1.0, 3.0, 99.0,    //
@@ -226,4 +235,6 @@ TEST_CASE("symmetric_eigen: ascending values, orthonormal vectors that rebuild t
   CHECK(bad.values.size() == 3);
   CHECK(bad.values.array().isNaN().all());
   CHECK(bad.vectors.array().isNaN().all());
+  CHECK(symmetric_eigen(Eigen::MatrixXd(0, 0)).values.size() == 0);
+  CHECK_THROWS_AS(symmetric_eigen(Eigen::MatrixXd::Zero(2, 3)), std::invalid_argument);
 }

@@ -75,15 +75,19 @@ inline FiniteDifferenceReport compare_element_derivatives(const ElementDerivativ
   report.gradient_ok = close_enough(gerr, gscale, options);
   if (!report.gradient_ok) msg << "gradient differs from finite differences by " << report.gradient_error << "; ";
 
-  // Projected Hessian: symmetric and PSD.
+  // Projected Hessian: finite, symmetric and PSD (the tests are written so that NaN fails them).
   const double hscale = std::max(Hp.norm(), 1e-300);
   const double asym = (Hp - Hp.transpose()).norm();
   report.min_projected_eigenvalue = symmetric_eigen(0.5 * (Hp + Hp.transpose()), false).values.minCoeff();
-  if (asym > 1e-10 * hscale + options.absolute_tolerance) {
+  if (!Hp.allFinite()) {
+    report.projected_hessian_ok = false;
+    msg << "projected Hessian is not finite; ";
+  } else if (!(asym <= 1e-10 * hscale + options.absolute_tolerance)) {
     report.projected_hessian_ok = false;
     msg << "projected Hessian is not symmetric (" << asym << "); ";
   }
-  if (report.min_projected_eigenvalue < -options.psd_tolerance * hscale - options.absolute_tolerance) {
+  if (Hp.allFinite() &&
+      !(report.min_projected_eigenvalue >= -options.psd_tolerance * hscale - options.absolute_tolerance)) {
     report.projected_hessian_ok = false;
     msg << "projected Hessian has eigenvalue " << report.min_projected_eigenvalue << "; ";
   }

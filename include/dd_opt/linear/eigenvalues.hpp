@@ -26,9 +26,11 @@ struct SymmetricEigen {
 };
 
 /// The eigenvalues (and, with `with_vectors`, the eigenvectors) of the symmetric matrix whose
-/// **lower triangle** is that of `A` (Householder tridiagonalisation and implicit symmetric QR).
-/// Values (and vectors) are NaN where an entry of `A` is not finite or the iteration does not
-/// converge.
+/// **lower triangle** is that of the square matrix `A` (Householder tridiagonalisation and
+/// implicit symmetric QR; the upper triangle is not read). When an entry of that triangle is not
+/// finite, or the iteration does not converge, every value (and every vector entry, if asked
+/// for) is NaN. An empty `A` gives empty results; a non-square one throws
+/// `std::invalid_argument`.
 SymmetricEigen symmetric_eigen(const Eigen::MatrixXd& A, bool with_vectors = true);
 
 }  // namespace dd_opt
