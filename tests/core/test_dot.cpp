@@ -273,6 +273,33 @@ TEST_CASE("DOT's coarse level: symmetric positive definite, zero on fixed DOFs, 
   CHECK_THROWS_AS(make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{8}, wrong), std::invalid_argument);
 }
 
+TEST_CASE("DOT's coarse level on a basis that vanishes on every free DOF is empty, and the operator is the one-level one") {
+  SpringNet net(12, 8);
+  auto obj = make_static_problem(net);
+  DecomposedInverseOptions one_level;
+  one_level.merge = MergeWeighting::kSymmetric;
+  DecomposedInverseOptions two_level = one_level;
+  // Translations restricted to the fixed top row: every coarse column is zero on the free DOFs.
+  two_level.coarse_basis = translations(net.num_nodes());
+  const std::vector<std::uint8_t>& fixed = obj.fixed_dofs();
+  for (Eigen::Index i = 0; i < two_level.coarse_basis.rows(); ++i)
+    if (!fixed[static_cast<size_t>(i)]) two_level.coarse_basis.row(i).setZero();
+  REQUIRE(two_level.coarse_basis.norm() > 0.0);
+  auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{4}, two_level);
+  auto reference = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{4}, one_level);
+  PhaseTimes t;
+  REQUIRE(op.refresh(obj, net.rest_positions, t) == LinearSolverStatus::kSuccess);
+  REQUIRE(reference.refresh(obj, net.rest_positions, t) == LinearSolverStatus::kSuccess);
+  CHECK(op.stats().coarse_dimension == 0);
+  Vector q(obj.num_dofs());
+  for (Eigen::Index i = 0; i < q.size(); ++i) q[i] = std::sin(0.37 * static_cast<double>(i) + 0.1);
+  Vector r, r_reference;
+  op.apply(q, r, t);
+  reference.apply(q, r_reference, t);
+  REQUIRE(r.allFinite());
+  CHECK((r - r_reference).norm() == 0.0);
+}
+
 #include "dd_opt/solvers/registry.hpp"
 
 TEST_CASE("the method registry builds every generic method, and they agree") {

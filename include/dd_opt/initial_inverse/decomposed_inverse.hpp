@@ -322,8 +322,14 @@ class DecomposedInverse {
   }
 
   /// (ZᵀHZ)⁺ by a symmetric eigendecomposition: directions of Z that H does not see (linearly
-  /// dependent columns) are left out rather than amplified.
+  /// dependent columns) are left out rather than amplified. An empty coarse space (no column
+  /// with a free DOF) leaves the operator one-level (`apply`).
   void factorize_coarse() {
+    if (coarse_.cols() == 0) {
+      hessian_coarse_.resize(0, 0);
+      coarse_inverse_.resize(0, 0);
+      return;
+    }
     const SparseMatrix full = symmetric_from_lower(H_);
     hessian_coarse_ = full * coarse_;
     const Eigen::MatrixXd E = Eigen::MatrixXd(coarse_.transpose() * hessian_coarse_);
