@@ -533,13 +533,7 @@ SolverSummary AdmmDd<Model, d>::solve(Vector& x) {
       if (part->g.squaredNorm() > 0.0) min_alpha = std::min(min_alpha, part->alpha);
     }
     rec.step = min_alpha;
-    rec.step_norm = (x_new - x).norm();
-    rec.directional_derivative = g.dot(x_new - x);
-    x.swap(x_new);
-    g.swap(g_new);
-    f = f_new;
-    book.record(rec, f, g.norm(), iteration_time.seconds());
-    book.notify(rec, x);
+    admm_accept_iterate(x, x_new, g, g_new, f, f_new, rec, iteration_time, book);
   }
   // The original refreshes the weights at the end of every time step, for the next one. If that
   // fails, the next solve retries at its start point.

@@ -167,13 +167,7 @@ SolverSummary AdmmPd<Model, d>::solve(Vector& x) {
     double f_new = 0.0;
     if (!admm_evaluate_iterate(objective_, ok, x_new, f_new, g_new, it, rec, iteration_time, book)) break;
     rec.step = 1.0;
-    rec.step_norm = (x_new - x).norm();
-    rec.directional_derivative = g.dot(x_new - x);
-    x.swap(x_new);
-    g.swap(g_new);
-    f = f_new;
-    book.record(rec, f, g.norm(), iteration_time.seconds());
-    book.notify(rec, x);
+    admm_accept_iterate(x, x_new, g, g_new, f, f_new, rec, iteration_time, book);
   }
   return finish();
 }

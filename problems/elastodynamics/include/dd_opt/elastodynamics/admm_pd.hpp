@@ -187,6 +187,21 @@ bool admm_evaluate_iterate(const Objective& objective, bool ok, const Vector& x_
   return ok;
 }
 
+/// The iterate `x_new` (with energy `f_new` and gradient `g_new`) accepted by ADMM-PD or ADMM-DD:
+/// the record gets the step's norm and directional derivative gᵀ(x_new − x), the new iterate
+/// becomes the current one (`x`, `g`, `f`; the old values go to `x_new`, `g_new`), and the
+/// iteration is recorded and reported to the callback. `rec.step` is the caller's.
+inline void admm_accept_iterate(Vector& x, Vector& x_new, Vector& g, Vector& g_new, double& f, double f_new,
+                                IterationRecord& rec, const Stopwatch& iteration_time, SolveBook& book) {
+  rec.step_norm = (x_new - x).norm();
+  rec.directional_derivative = g.dot(x_new - x);
+  x.swap(x_new);
+  g.swap(g_new);
+  f = f_new;
+  book.record(rec, f, g.norm(), iteration_time.seconds());
+  book.notify(rec, x);
+}
+
 /// What an ADMM solver's options (AdmmPdOptions, AdmmDdOptions) take of a registry context's:
 /// the stopping test, the records and the callback; the rest stays at its default.
 template <class AdmmOptions>
