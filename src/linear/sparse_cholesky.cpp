@@ -8,6 +8,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
+#include <type_traits>
 #include <vector>
 
 namespace dd_opt {
@@ -18,10 +19,26 @@ std::mutex& detail::metis_mutex() {
 }
 
 struct SparseCholesky::Impl {
-  using Cholmod = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
+  /// Eigen's CHOLMOD wrapper, with its factor exposed for `cholmod_solve2`.
+  struct Cholmod final : Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> {
+    cholmod_factor* factor() const { return this->m_cholmodFactor; }
+  };
   using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<Index>>;
+  static_assert(std::is_same_v<SparseMatrix::StorageIndex, int>, "the solve below calls CHOLMOD's int interface");
 
   explicit Impl(LinearSolverType t) : type(t) {}
+  ~Impl() { release_solve_workspace(); }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  /// The solution and workspace of `cholmod_solve2`, kept between solves so that a solve
+  /// allocates nothing (Eigen's `solve` calls `cholmod_solve`, which allocates and frees all
+  /// three every time). Freed through the `cholmod_common` that allocated them.
+  void release_solve_workspace() {
+    if (!cholmod) return;
+    for (cholmod_dense** d : {&solution, &solve_y, &solve_e})
+      if (*d) cholmod_free_dense(d, &cholmod->cholmod());
+  }
 
   bool same_pattern(const SparseMatrix& lower) const {
     return lower.rows() == rows && lower.nonZeros() == nonzeros && lower.isCompressed() &&
@@ -36,6 +53,7 @@ struct SparseCholesky::Impl {
     outer.assign(lower.outerIndexPtr(), lower.outerIndexPtr() + lower.cols() + 1);
     inner.assign(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros());
     factorized = false;
+    release_solve_workspace();
     if (type == LinearSolverType::kCholmodSupernodal) {
       cholmod = std::make_unique<Cholmod>();
       cholmod->cholmod().print = 0;  // report through the status, not stderr
@@ -85,16 +103,30 @@ struct SparseCholesky::Impl {
   LinearSolverStatus solve(const Vector& b, Vector& x) const {
     if (!factorized) return LinearSolverStatus::kNotAnalyzed;
     if (b.size() != rows) return LinearSolverStatus::kInvalidInput;
-    if (cholmod)
-      x = cholmod->solve(b);
-    else
+    if (cholmod) {
+      // A view of b (CHOLMOD only reads it); the solution lands in the kept `solution`.
+      cholmod_dense rhs{};
+      rhs.nrow = rhs.nzmax = rhs.d = static_cast<size_t>(rows);
+      rhs.ncol = 1;
+      rhs.x = const_cast<double*>(b.data());
+      rhs.xtype = CHOLMOD_REAL;
+      rhs.dtype = CHOLMOD_DOUBLE;
+      if (!cholmod_solve2(CHOLMOD_A, cholmod->factor(), &rhs, nullptr, &solution, nullptr, &solve_y, &solve_e,
+                          &cholmod->cholmod()))
+        return LinearSolverStatus::kNumericalIssue;
+      x = Eigen::Map<const Vector>(static_cast<const double*>(solution->x), rows);
+    } else {
       x = ldlt->solve(b);
+    }
     return x.allFinite() ? LinearSolverStatus::kSuccess : LinearSolverStatus::kNumericalIssue;
   }
 
   LinearSolverType type;
   std::unique_ptr<Cholmod> cholmod;
   std::unique_ptr<Ldlt> ldlt;
+  mutable cholmod_dense* solution = nullptr;  ///< `cholmod_solve2`'s X, Y and E (release_solve_workspace)
+  mutable cholmod_dense* solve_y = nullptr;
+  mutable cholmod_dense* solve_e = nullptr;
   Eigen::Index rows = -1;
   Eigen::Index nonzeros = -1;
   std::vector<Index> outer, inner;  // the analyzed pattern

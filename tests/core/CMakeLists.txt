@@ -5,7 +5,8 @@ dd_opt_add_test(test_core SOURCES test_assembly.cpp test_solvers.cpp test_dot.cp
 dd_opt_add_test(test_auto_energy NO_ASAN SOURCES test_auto_energy.cpp)
 dd_opt_add_test(test_fallbacks SOURCES test_fallbacks.cpp)
 # Concurrent CHOLMOD analyses against one alone (a determinism check, about 6 s): release only.
-dd_opt_add_test(test_sparse_cholesky NO_ASAN SOURCES test_sparse_cholesky.cpp)
+# It counts CHOLMOD's allocations through SuiteSparse's configuration, so it links CHOLMOD itself.
+dd_opt_add_test(test_sparse_cholesky NO_ASAN SOURCES test_sparse_cholesky.cpp LIBS CHOLMOD::CHOLMOD)
 dd_opt_add_test(test_nonfinite SOURCES test_nonfinite.cpp)
 
 # Built, not run: the core headers compile against dd_opt::core alone and include no METIS,

@@ -1,9 +1,12 @@
 // SparseCholesky (linear/sparse_cholesky.hpp): factorizations analyzed on several threads at
-// once, as DOT's subdomains are, give the same bits as one analyzed alone.
+// once, as DOT's subdomains are, give the same bits as one analyzed alone; CHOLMOD's solves
+// after the first allocate nothing.
 #include "dd_opt/linear/sparse_cholesky.hpp"
 
+#include <SuiteSparse_config.h>
 #include <doctest/doctest.h>
 
+#include <cstdlib>
 #include <thread>
 #include <vector>
 
@@ -41,6 +44,38 @@ SparseMatrix grid_stencil_lower(int m) {
   return L;
 }
 
+int suitesparse_allocations = 0;
+void* counting_malloc(size_t size) {
+  ++suitesparse_allocations;
+  return std::malloc(size);
+}
+void* counting_calloc(size_t count, size_t size) {
+  ++suitesparse_allocations;
+  return std::calloc(count, size);
+}
+void* counting_realloc(void* p, size_t size) {
+  ++suitesparse_allocations;
+  return std::realloc(p, size);
+}
+
+/// While it lives, SuiteSparse's (and so CHOLMOD's) allocations are counted. One thread only.
+class CountSuiteSparseAllocations {
+ public:
+  CountSuiteSparseAllocations() : saved_(SuiteSparse_config) {
+    suitesparse_allocations = 0;
+    SuiteSparse_config.malloc_func = counting_malloc;
+    SuiteSparse_config.calloc_func = counting_calloc;
+    SuiteSparse_config.realloc_func = counting_realloc;
+  }
+  ~CountSuiteSparseAllocations() { SuiteSparse_config = saved_; }
+  CountSuiteSparseAllocations(const CountSuiteSparseAllocations&) = delete;
+  CountSuiteSparseAllocations& operator=(const CountSuiteSparseAllocations&) = delete;
+  int allocations() const { return suitesparse_allocations; }
+
+ private:
+  SuiteSparse_config_struct saved_;
+};
+
 }  // namespace
 
 TEST_CASE("SparseCholesky: CHOLMOD analyses running on several threads at once give the bits of one run alone") {
@@ -66,4 +101,36 @@ TEST_CASE("SparseCholesky: CHOLMOD analyses running on several threads at once g
     for (const Vector& xt : x) differing += !(xt.size() == alone.size() && (xt.array() == alone.array()).all());
   }
   CHECK(differing == 0);
+}
+
+TEST_CASE("SparseCholesky: CHOLMOD's solves after the first of a factorization allocate nothing and solve the system") {
+  const SparseMatrix A = grid_stencil_lower(6);
+  const SparseMatrix full = A.selfadjointView<Eigen::Lower>();
+  const Vector b = Vector::LinSpaced(A.rows(), -1.0, 2.0);
+  SparseCholesky c;
+  REQUIRE(c.compute(A) == LinearSolverStatus::kSuccess);
+  Vector first, x;
+  REQUIRE(c.solve(b, first) == LinearSolverStatus::kSuccess);
+  CHECK((full * first - b).norm() <= 1e-12 * b.norm());
+  {
+    CountSuiteSparseAllocations count;
+    for (int k = 0; k < 3; ++k) REQUIRE(c.solve(b, x) == LinearSolverStatus::kSuccess);
+    CHECK(count.allocations() == 0);
+  }
+  CHECK((x - first).norm() == 0.0);
+  // A refactorization with other values keeps the solution and workspace, and solves the new system.
+  const SparseMatrix twice = 2.0 * A;
+  REQUIRE(c.factorize(twice) == LinearSolverStatus::kSuccess);
+  REQUIRE(c.solve(b, x) == LinearSolverStatus::kSuccess);
+  CHECK((2.0 * (full * x) - b).norm() <= 1e-12 * b.norm());
+  // b and x may be one vector.
+  Vector y = b;
+  REQUIRE(c.solve(y, y) == LinearSolverStatus::kSuccess);
+  CHECK((y - x).norm() == 0.0);
+  // A new pattern (a new analysis, a new CHOLMOD object) frees the old workspace and solves again.
+  const SparseMatrix B = grid_stencil_lower(4);
+  const Vector b2 = Vector::Ones(B.rows());
+  REQUIRE(c.compute(B) == LinearSolverStatus::kSuccess);
+  REQUIRE(c.solve(b2, x) == LinearSolverStatus::kSuccess);
+  CHECK((Eigen::SparseMatrix<double>(B.selfadjointView<Eigen::Lower>()) * x - b2).norm() <= 1e-12 * b2.norm());
 }

@@ -87,7 +87,10 @@ class SparseCholesky {
   /// analyze (if nothing was analyzed or the pattern changed) + factorize.
   LinearSolverStatus compute(const SparseMatrix& lower);
 
-  /// x = A⁻¹ b with the last successful factorization. `x` may alias `b`.
+  /// x = A⁻¹ b with the last successful factorization. `x` may alias `b`. After the first
+  /// solve of a factorization, CHOLMOD's solves allocate nothing: its solution and workspace
+  /// are kept in the instance, so one instance solves one system at a time (different
+  /// instances may solve concurrently).
   LinearSolverStatus solve(const Vector& b, Vector& x) const;
 
   LinearSolverStatus status() const;

@@ -114,6 +114,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
   if (!validate_solve(options, objective, x, book.summary)) return book.summary;
   Vector g, g_new, x_new, p;
   Vector y, g_y;  // extrapolated base point and its gradient (accelerated strategies only)
+  Vector step, gradient_change;  // s = x⁺ − x and g⁺ − g, kept so that an iteration allocates none
   double f;
   if (!book.start(objective, x, g, f)) return book.finish();
   strategy.begin(objective, x, g, book.summary.time);
@@ -186,7 +187,9 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
     }
     {
       Stopwatch sw;
-      strategy.accepted(x_new - x, g_new - g);
+      step = x_new - x;
+      gradient_change = g_new - g;
+      strategy.accepted(step, gradient_change);
       t.direction += sw.seconds();
     }
     rec.step = ls.step;

@@ -119,8 +119,17 @@ class LbfgsDirection {
     const double sy = backend().dot(s, y);
     op_.update(s, y);
     if (options_.history == 0 || !(sy > 0.0 && sy > options_.curvature_threshold * backend().dot(y, y))) return;
-    pairs_.push_back({s, y, 1.0 / sy});
-    if (static_cast<int>(pairs_.size()) > options_.history) pairs_.pop_front();
+    if (static_cast<int>(pairs_.size()) < options_.history) {
+      pairs_.push_back({s, y, 1.0 / sy});
+      return;
+    }
+    // A full history: the oldest pair's vectors take the new one, so no vector is allocated.
+    Pair pair = std::move(pairs_.front());
+    pairs_.pop_front();
+    pair.s = s;
+    pair.y = y;
+    pair.rho = 1.0 / sy;
+    pairs_.push_back(std::move(pair));
   }
 
   bool restart() {
