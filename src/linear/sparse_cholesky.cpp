@@ -8,6 +8,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
+#include <limits>
 #include <type_traits>
 #include <vector>
 
@@ -103,6 +104,10 @@ struct SparseCholesky::Impl {
   LinearSolverStatus solve(const Vector& b, Vector& x) const {
     if (!factorized) return LinearSolverStatus::kNotAnalyzed;
     if (b.size() != rows) return LinearSolverStatus::kInvalidInput;
+    if (rows == 0) {  // CHOLMOD takes no empty right-hand side (its data pointer is null)
+      x.resize(0);
+      return LinearSolverStatus::kSuccess;
+    }
     if (cholmod) {
       // A view of b (CHOLMOD only reads it); the solution lands in the kept `solution`.
       cholmod_dense rhs{};
@@ -112,8 +117,11 @@ struct SparseCholesky::Impl {
       rhs.xtype = CHOLMOD_REAL;
       rhs.dtype = CHOLMOD_DOUBLE;
       if (!cholmod_solve2(CHOLMOD_A, cholmod->factor(), &rhs, nullptr, &solution, nullptr, &solve_y, &solve_e,
-                          &cholmod->cholmod()))
+                          &cholmod->cholmod())) {
+        // x as a failed solve leaves it everywhere else: the system's size, visibly not finite.
+        x.setConstant(rows, std::numeric_limits<double>::quiet_NaN());
         return LinearSolverStatus::kNumericalIssue;
+      }
       x = Eigen::Map<const Vector>(static_cast<const double*>(solution->x), rows);
     } else {
       x = ldlt->solve(b);

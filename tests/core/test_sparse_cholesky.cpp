@@ -44,36 +44,73 @@ SparseMatrix grid_stencil_lower(int m) {
   return L;
 }
 
-int suitesparse_allocations = 0;
+int suitesparse_allocations = 0;  // calls that allocate or resize a block
+int suitesparse_live_blocks = 0;  // blocks allocated and not freed since the count started
 void* counting_malloc(size_t size) {
   ++suitesparse_allocations;
-  return std::malloc(size);
+  void* p = std::malloc(size);
+  if (p) ++suitesparse_live_blocks;
+  return p;
 }
 void* counting_calloc(size_t count, size_t size) {
   ++suitesparse_allocations;
-  return std::calloc(count, size);
+  void* p = std::calloc(count, size);
+  if (p) ++suitesparse_live_blocks;
+  return p;
 }
 void* counting_realloc(void* p, size_t size) {
   ++suitesparse_allocations;
-  return std::realloc(p, size);
+  void* q = std::realloc(p, size);
+  if (!p && q) ++suitesparse_live_blocks;  // realloc(NULL, n) allocates; otherwise the block moves
+  return q;
+}
+void counting_free(void* p) {
+  if (p) --suitesparse_live_blocks;
+  std::free(p);
 }
 
-/// While it lives, SuiteSparse's (and so CHOLMOD's) allocations are counted. One thread only.
+/// While it lives, SuiteSparse's (and so CHOLMOD's) allocation calls and the blocks they leave
+/// allocated are counted. One thread only.
 class CountSuiteSparseAllocations {
  public:
-  CountSuiteSparseAllocations() : saved_(SuiteSparse_config) {
-    suitesparse_allocations = 0;
-    SuiteSparse_config.malloc_func = counting_malloc;
-    SuiteSparse_config.calloc_func = counting_calloc;
-    SuiteSparse_config.realloc_func = counting_realloc;
+  CountSuiteSparseAllocations() {
+    suitesparse_allocations = suitesparse_live_blocks = 0;
+#if SUITESPARSE_MAIN_VERSION >= 7  // the configuration is behind accessors from SuiteSparse 7 on
+    saved_ = {SuiteSparse_config_malloc_func_get(), SuiteSparse_config_calloc_func_get(),
+              SuiteSparse_config_realloc_func_get(), SuiteSparse_config_free_func_get()};
+#else
+    saved_ = {SuiteSparse_config.malloc_func, SuiteSparse_config.calloc_func, SuiteSparse_config.realloc_func,
+              SuiteSparse_config.free_func};
+#endif
+    install({counting_malloc, counting_calloc, counting_realloc, counting_free});
   }
-  ~CountSuiteSparseAllocations() { SuiteSparse_config = saved_; }
+  ~CountSuiteSparseAllocations() { install(saved_); }
   CountSuiteSparseAllocations(const CountSuiteSparseAllocations&) = delete;
   CountSuiteSparseAllocations& operator=(const CountSuiteSparseAllocations&) = delete;
   int allocations() const { return suitesparse_allocations; }
+  int live_blocks() const { return suitesparse_live_blocks; }
 
  private:
-  SuiteSparse_config_struct saved_;
+  struct Functions {
+    void* (*malloc_func)(size_t);
+    void* (*calloc_func)(size_t, size_t);
+    void* (*realloc_func)(void*, size_t);
+    void (*free_func)(void*);
+  };
+  static void install(const Functions& f) {
+#if SUITESPARSE_MAIN_VERSION >= 7
+    SuiteSparse_config_malloc_func_set(f.malloc_func);
+    SuiteSparse_config_calloc_func_set(f.calloc_func);
+    SuiteSparse_config_realloc_func_set(f.realloc_func);
+    SuiteSparse_config_free_func_set(f.free_func);
+#else
+    SuiteSparse_config.malloc_func = f.malloc_func;
+    SuiteSparse_config.calloc_func = f.calloc_func;
+    SuiteSparse_config.realloc_func = f.realloc_func;
+    SuiteSparse_config.free_func = f.free_func;
+#endif
+  }
+  Functions saved_{};
 };
 
 }  // namespace
@@ -103,7 +140,7 @@ TEST_CASE("SparseCholesky: CHOLMOD analyses running on several threads at once g
   CHECK(differing == 0);
 }
 
-TEST_CASE("SparseCholesky: CHOLMOD's solves after the first of a factorization allocate nothing and solve the system") {
+TEST_CASE("SparseCholesky: CHOLMOD's solves after the first since an analysis allocate nothing, refactorized too, and solve the system") {
   const SparseMatrix A = grid_stencil_lower(6);
   const SparseMatrix full = A.selfadjointView<Eigen::Lower>();
   const Vector b = Vector::LinSpaced(A.rows(), -1.0, 2.0);
@@ -121,16 +158,31 @@ TEST_CASE("SparseCholesky: CHOLMOD's solves after the first of a factorization a
   // A refactorization with other values keeps the solution and workspace, and solves the new system.
   const SparseMatrix twice = 2.0 * A;
   REQUIRE(c.factorize(twice) == LinearSolverStatus::kSuccess);
-  REQUIRE(c.solve(b, x) == LinearSolverStatus::kSuccess);
+  {
+    CountSuiteSparseAllocations count;
+    REQUIRE(c.solve(b, x) == LinearSolverStatus::kSuccess);
+    CHECK(count.allocations() == 0);
+  }
   CHECK((2.0 * (full * x) - b).norm() <= 1e-12 * b.norm());
   // b and x may be one vector.
   Vector y = b;
   REQUIRE(c.solve(y, y) == LinearSolverStatus::kSuccess);
   CHECK((y - x).norm() == 0.0);
-  // A new pattern (a new analysis, a new CHOLMOD object) frees the old workspace and solves again.
-  const SparseMatrix B = grid_stencil_lower(4);
-  const Vector b2 = Vector::Ones(B.rows());
-  REQUIRE(c.compute(B) == LinearSolverStatus::kSuccess);
-  REQUIRE(c.solve(b2, x) == LinearSolverStatus::kSuccess);
-  CHECK((Eigen::SparseMatrix<double>(B.selfadjointView<Eigen::Lower>()) * x - b2).norm() <= 1e-12 * b2.norm());
+}
+
+TEST_CASE("SparseCholesky: CHOLMOD's kept solution and workspace are freed by a new analysis and by the destructor") {
+  const SparseMatrix A = grid_stencil_lower(5), B = grid_stencil_lower(4);
+  const Vector a = Vector::Ones(A.rows()), b = Vector::Ones(B.rows());
+  Vector x;
+  CountSuiteSparseAllocations count;
+  {
+    SparseCholesky c;
+    REQUIRE(c.compute(A) == LinearSolverStatus::kSuccess);
+    REQUIRE(c.solve(a, x) == LinearSolverStatus::kSuccess);
+    REQUIRE(c.compute(B) == LinearSolverStatus::kSuccess);  // a new pattern: a new analysis
+    REQUIRE(c.solve(b, x) == LinearSolverStatus::kSuccess);
+    CHECK((Eigen::SparseMatrix<double>(B.selfadjointView<Eigen::Lower>()) * x - b).norm() <= 1e-12 * b.norm());
+  }
+  CHECK(count.allocations() > 0);
+  CHECK(count.live_blocks() == 0);
 }

@@ -87,10 +87,13 @@ class SparseCholesky {
   /// analyze (if nothing was analyzed or the pattern changed) + factorize.
   LinearSolverStatus compute(const SparseMatrix& lower);
 
-  /// x = A⁻¹ b with the last successful factorization. `x` may alias `b`. After the first
-  /// solve of a factorization, CHOLMOD's solves allocate nothing: its solution and workspace
-  /// are kept in the instance, so one instance solves one system at a time (different
-  /// instances may solve concurrently).
+  /// x = A⁻¹ b with the last successful factorization. `x` may alias `b`. CHOLMOD's solution
+  /// and workspace are kept in the instance from its first solve after an analysis, through
+  /// refactorizations, until the next analysis: later solves allocate nothing (nor does the
+  /// copy into `x` when `x` already has the system's size). So one instance solves one system
+  /// at a time; different instances may solve concurrently. kNumericalIssue leaves `x` at the
+  /// system's size with a non-finite entry (NaN where CHOLMOD fails); kNotAnalyzed and
+  /// kInvalidInput leave it untouched.
   LinearSolverStatus solve(const Vector& b, Vector& x) const;
 
   LinearSolverStatus status() const;

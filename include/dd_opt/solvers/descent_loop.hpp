@@ -114,7 +114,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
   if (!validate_solve(options, objective, x, book.summary)) return book.summary;
   Vector g, g_new, x_new, p;
   Vector y, g_y;  // extrapolated base point and its gradient (accelerated strategies only)
-  Vector step, gradient_change;  // s = x⁺ − x and g⁺ − g, kept so that an iteration allocates none
+  Vector step, gradient_change;  // s = x⁺ − x and g⁺ − g, kept so that they are not reallocated each iteration
   double f;
   if (!book.start(objective, x, g, f)) return book.finish();
   strategy.begin(objective, x, g, book.summary.time);

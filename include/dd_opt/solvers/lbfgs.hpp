@@ -123,7 +123,7 @@ class LbfgsDirection {
       pairs_.push_back({s, y, 1.0 / sy});
       return;
     }
-    // A full history: the oldest pair's vectors take the new one, so no vector is allocated.
+    // A full history: the oldest pair's vectors take the new one instead of two new vectors.
     Pair pair = std::move(pairs_.front());
     pairs_.pop_front();
     pair.s = s;
