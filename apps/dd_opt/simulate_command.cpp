@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -44,6 +45,8 @@ struct SimulateArgs {
   bool quiet = false;
   bool no_pictures = false;
   int subdomains = 0;
+  std::optional<int> refresh_period;
+  std::optional<double> refresh_growth;
 };
 
 fs::path default_mesh_dir() {
@@ -141,6 +144,8 @@ int run_simulate(const SimulateArgs& a) {
     scene.solver.subdomains = a.subdomains;
     scene.solver.nodes_per_subdomain.reset();
   }
+  if (a.refresh_period) scene.solver.refresh_period = a.refresh_period;
+  if (a.refresh_growth) scene.solver.refresh_iteration_growth = a.refresh_growth;
   SimulateOptions options;
   if (!a.out.empty()) options.out_dir = a.out;
   if (a.frames > 0) options.frames = a.frames;
@@ -228,6 +233,12 @@ void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
   cmd->add_flag("--no-pictures", a.no_pictures, "do not render first.png / last.png / animation.gif");
   cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot, gsdd, lbfgs-jh, admm-dd (overrides the scene)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--refresh-period", a.refresh_period,
+                  "dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd: refactorize the lagged Hessian after this many time steps "
+                  "on the same factors (1: every step; 0: no limit; overrides the scene)");
+  cmd->add_option("--refresh-growth", a.refresh_growth,
+                  "... and when a time step takes more than this many times the iterations of the first step on "
+                  "them (0: off; overrides the scene)");
 }
 
 }  // namespace

@@ -43,6 +43,18 @@ class LbfgsMethod final : public Method<P> {
       op_.refresh(objective_, x, t);
     }
   }
+  LaggedFactorState lagged_factor_state() const override {
+    if constexpr (requires(const Op& op) { op.factor_state(); })
+      return op_.factor_state();
+    else
+      return {};
+  }
+  LinearSolverStatus restore_lagged_factor_state(const LaggedFactorState& state) override {
+    if constexpr (requires { op_.restore_factor_state(objective_, state); })
+      return op_.restore_factor_state(objective_, state);
+    else
+      return LinearSolverStatus::kSuccess;
+  }
   const Decomposition* decomposition() const override {
     if constexpr (requires(const Op& op) { op.decomposition(); })
       return &op_.decomposition();
@@ -67,6 +79,10 @@ class GsddMethod final : public Method<P> {
   void refresh_at(const Vector& x) override {
     PhaseTimes t;
     op_.refresh(objective_, x, t);
+  }
+  LaggedFactorState lagged_factor_state() const override { return op_.factor_state(); }
+  LinearSolverStatus restore_lagged_factor_state(const LaggedFactorState& state) override {
+    return op_.restore_factor_state(objective_, state);
   }
   const Decomposition* decomposition() const override { return &op_.decomposition(); }
 

@@ -20,6 +20,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -451,6 +452,8 @@ Scene rich_scene() {
   s.solver.nodes_per_subdomain = 1024;
   s.solver.history = 7;
   s.solver.max_iterations = 123;
+  s.solver.refresh_period = 3;
+  s.solver.refresh_iteration_growth = 1.5;
   s.tolerance = {1e-6, {1e-3, 1e-4}};
   s.output = {"out/x", 5, false, true, true};
   return s;
@@ -485,6 +488,25 @@ TEST_CASE("JSON round trip") {
   CHECK(loaded.time.frames == 400);
   save_scene_json(loaded, dir / "b.json");
   CHECK(load_scene_json(dir / "b.json") == loaded);
+}
+
+TEST_CASE("a scene's refresh schedule: DOT's default, the others' every step, the scene's fields over both") {
+  Scene s;
+  s.mesh.path = "a.msh";
+  CHECK(s.solver.refresh() == kDotRefresh);
+  s.solver.method = "lbfgs-h";
+  CHECK(s.solver.refresh() == dd_opt::HessianRefresh::kEverySolve);
+  s.solver.refresh_iteration_growth = 2.0;
+  CHECK(s.solver.refresh() == dd_opt::HessianRefresh{1, 2.0});
+  s.solver.method = "dot";
+  s.solver.refresh_period = 0;
+  CHECK(s.solver.refresh() == dd_opt::HessianRefresh{0, 2.0});
+  const Scene j = scene_from_json_text(R"({"mesh": {"path": "a.msh"}, "solver": {"refresh_period": 4}})");
+  REQUIRE(j.solver.refresh_period);
+  CHECK(*j.solver.refresh_period == 4);
+  CHECK(!j.solver.refresh_iteration_growth);
+  CHECK(j.solver.refresh() == dd_opt::HessianRefresh{4, kDotRefresh.iteration_growth});
+  CHECK(!to_json(Scene{}).at("solver").contains("refresh_period"));  // unset fields are not written
 }
 
 TEST_CASE("JSON: unknown keys and type errors are named by JSON pointer") {
@@ -559,6 +581,18 @@ TEST_CASE("validate() names the field") {
   t.solver.subdomains = 4;
   t.solver.nodes_per_subdomain = 100;
   CHECK(contains(first_error(t), "/solver: give either"));
+  t = s;
+  t.solver.refresh_period = -1;
+  CHECK(contains(first_error(t), "/solver/refresh_period must be >= 0, got -1"));
+  t = s;
+  t.solver.refresh_iteration_growth = 0.5;
+  CHECK(contains(first_error(t), "/solver/refresh_iteration_growth must be 0 (off) or >= 1, got 0.5"));
+  t.solver.refresh_iteration_growth = std::numeric_limits<double>::quiet_NaN();
+  CHECK(contains(first_error(t), "/solver/refresh_iteration_growth"));
+  t = s;
+  t.solver.method = "pn";
+  t.solver.refresh_period = 2;
+  CHECK(contains(first_error(t), "/solver: method \"pn\" has no lagged Hessian to refresh"));
   t = s;
   t.tolerance.per_step = {1e-5, 0.0};
   CHECK(contains(first_error(t), "/tolerance/per_step/1"));
@@ -671,6 +705,17 @@ TEST_CASE("the scene's method list is the elastodynamics registry's") {
   CHECK(dd == std::set<std::string>{"dot", "gsdd", "lbfgs-jh", "admm-dd"});
   for (const MethodInfo& m : methods()) CHECK(method_uses_subdomains(m.name) == m.uses_subdomains);
   CHECK(!method_uses_subdomains("newton"));
+  // Which refresh a lagged Hessian: the registry's methods that use the refresh schedule.
+  const auto registry = dd_opt::MethodRegistry<ElastodynamicsObjective<dd_opt::isotropic::FixedCorotational, 3>>::with_defaults();
+  std::set<std::string> lagged;
+  for (const MethodInfo& m : methods()) {
+    CAPTURE(m.name);
+    if (m.lagged) lagged.insert(std::string(m.name));
+    if (!own.count(std::string(m.name))) CHECK(registry.uses(std::string(m.name), "refresh") == m.lagged);
+    CHECK(method_refreshes(m.name) == m.lagged);
+  }
+  CHECK(lagged == std::set<std::string>{"dot", "lbfgs-h", "lbfgs-hi", "lbfgs-jh", "gsdd"});
+  CHECK(!method_refreshes("newton"));
   CHECK(!is_known_method("newton"));
 }
 

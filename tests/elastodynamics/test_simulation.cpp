@@ -8,6 +8,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <tbb/global_control.h>
 
@@ -173,4 +175,38 @@ TEST_CASE("2D grid: DOT and PN run to a tight tolerance reach the same positions
       }
     }
   }
+}
+
+TEST_CASE("DOT keeps its subdomain factors across time steps on a refresh period, and a resume continues them bit for bit") {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "dd_opt_test_refresh_resume";
+  std::filesystem::create_directories(dir);
+  for (const std::string method : {"dot", "lbfgs-h", "gsdd"}) {
+    CAPTURE(method);
+    Scene scene = test_support::grid_scene("stretch", method);
+    scene.time.frames = 7;
+    scene.solver.refresh_period = 3;
+    auto whole = test_support::make_simulation(scene);
+    std::vector<int> factorizations;
+    for (int k = 0; k < 7; ++k) {
+      REQUIRE(whole->step().converged);
+      factorizations.push_back(whole->last_summary().factorizations);
+    }
+    CHECK(factorizations == std::vector<int>{1, 0, 0, 1, 0, 0, 1});
+
+    // Interrupted after frame 4 (its factors made at frame 4's start, one step served).
+    auto first = test_support::make_simulation(scene);
+    for (int k = 0; k < 4; ++k) REQUIRE(first->step().converged);
+    const std::filesystem::path checkpoint = dir / (method + ".ckpt");
+    first->save_checkpoint(checkpoint);
+    auto resumed = test_support::make_simulation(scene);
+    resumed->load_checkpoint(checkpoint);
+    std::vector<int> resumed_factorizations;
+    for (int k = 4; k < 7; ++k) {
+      REQUIRE(resumed->step().converged);
+      resumed_factorizations.push_back(resumed->last_summary().factorizations);
+    }
+    CHECK(resumed_factorizations == std::vector<int>{0, 0, 1});
+    CHECK((resumed->positions() - whole->positions()).norm() == 0.0);
+  }
+  std::filesystem::remove_all(dir);
 }

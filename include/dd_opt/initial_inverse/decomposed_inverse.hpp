@@ -14,9 +14,10 @@
 /// averaging, not symmetric; `kSymmetric` uses Vᵢ = Wᵢ = diag(√χᵢ), which makes H₀⁻¹
 /// symmetric positive definite, so every L-BFGS direction is a descent direction.
 ///
-/// Work per solve: H at the lagged point is assembled once, gathered into the subdomain
-/// matrices, and all subdomains are factorized in parallel (symbolic analysis only the first
-/// time: the pattern never changes, also not when the fixed set does). Per iteration: one
+/// Work per refresh (by default at the start of every solve; `DecomposedInverseOptions::refresh`):
+/// H at the lagged point is assembled once, gathered into the subdomain matrices, and all
+/// subdomains are factorized in parallel (symbolic analysis only the first time: the pattern
+/// never changes, also not when the fixed set does). Per iteration: one
 /// parallel round of back-solves. The global lagged H also gives the line search's first step
 /// α₀ = clamp(−gᵀp / pᵀHp, 0.1, 1), as in the original DOT code.
 ///
@@ -45,9 +46,10 @@ enum class MergeWeighting {
 };
 
 struct DecomposedInverseOptions {
-  /// When the lagged Hessian is refreshed. `kEverySolve`: at each solve's start point.
-  /// `kManual`: only on `refresh()` — the original refreshes at the end of every time step, at
-  /// the converged state.
+  /// When the lagged Hessian is refreshed at the start of a solve (`HessianRefresh`).
+  /// `kEverySolve`: at each solve's start point. `kManual`: only on `refresh()` — the original
+  /// refreshes at the end of every time step, at the converged state. A period or an
+  /// iteration-growth trigger keeps the subdomain factors across solves while they serve.
   HessianRefresh refresh = HessianRefresh::kEverySolve;
   MergeWeighting merge = MergeWeighting::kAverage;
   LinearSolverType linear_solver = LinearSolverType::kCholmodSupernodal;
@@ -95,7 +97,7 @@ class DecomposedInverse {
         matrices_(objective.hessian_pattern(), decomposition_, backend_) {
     if (decomposition_.num_nodes * decomposition_.dofs_per_node != objective.num_dofs())
       throw std::invalid_argument("DecomposedInverse: decomposition does not match the objective's DOFs");
-    if (std::string error; !options_.fallback.validate(&error))
+    if (std::string error; !options_.refresh.validate(&error) || !options_.fallback.validate(&error))
       throw std::invalid_argument("DecomposedInverse: " + error);
     const Index ns = decomposition_.num_subdomains();
     solvers_.reserve(ns);
@@ -205,12 +207,19 @@ class DecomposedInverse {
     ++stats_.refreshes;
     ++factorizations_;
     valid_ = failed < 0;
+    age_.refreshed(objective, x);
     return valid_ ? LinearSolverStatus::kSuccess : solvers_[failed.load()].status();
   }
 
   LinearSolverStatus prepare(const P& objective, const Vector& x0, PhaseTimes& t) {
-    if (options_.refresh == HessianRefresh::kEverySolve || !valid_) return refresh(objective, x0, t);
+    if (age_.due(options_.refresh, objective, valid_)) return refresh(objective, x0, t);
     return LinearSolverStatus::kSuccess;
+  }
+  void end_solve(int iterations) { age_.solve_ended(iterations); }
+  /// The factors' state for a checkpoint, and their restoration from one (`LaggedFactorState`).
+  LaggedFactorState factor_state() const { return age_.state(options_.refresh, valid_); }
+  LinearSolverStatus restore_factor_state(const P& objective, const LaggedFactorState& state) {
+    return age_.restore(state, [&](const Vector& x, PhaseTimes& t) { return refresh(objective, x, t); });
   }
 
   /// r = H₀⁻¹ q.
@@ -360,6 +369,7 @@ class DecomposedInverse {
   Vector scratch_;
   bool analyzed_ = false;
   bool valid_ = false;
+  LaggedFactorAge age_;
   int factorizations_ = 0;
   DecomposedInverseStats stats_;
 };

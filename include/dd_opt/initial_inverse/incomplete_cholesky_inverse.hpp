@@ -44,7 +44,10 @@ class IncompleteCholeskyInverse {
  public:
   using Factorization = Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<Index>>;
 
-  explicit IncompleteCholeskyInverse(HessianRefresh refresh = HessianRefresh::kEverySolve) : refresh_(refresh) {}
+  /// @throws std::invalid_argument if `refresh` does not validate.
+  explicit IncompleteCholeskyInverse(HessianRefresh refresh = HessianRefresh::kEverySolve) : refresh_(refresh) {
+    if (std::string error; !refresh_.validate(&error)) throw std::invalid_argument("IncompleteCholeskyInverse: " + error);
+  }
 
   /// Evaluates the Hessian at `x` and computes its incomplete factorization now.
   LinearSolverStatus refresh(const P& objective, const Vector& x, PhaseTimes& t) {
@@ -64,11 +67,18 @@ class IncompleteCholeskyInverse {
     t.factorization += sw.seconds();
     ++factorizations_;
     valid_ = finite && ic_->info() == Eigen::Success;
+    age_.refreshed(objective, x);
     return valid_ ? LinearSolverStatus::kSuccess : LinearSolverStatus::kNumericalIssue;
   }
   LinearSolverStatus prepare(const P& objective, const Vector& x0, PhaseTimes& t) {
-    if (refresh_ == HessianRefresh::kEverySolve || !valid_) return refresh(objective, x0, t);
+    if (age_.due(refresh_, objective, valid_)) return refresh(objective, x0, t);
     return LinearSolverStatus::kSuccess;
+  }
+  void end_solve(int iterations) { age_.solve_ended(iterations); }
+  /// The factors' state for a checkpoint, and their restoration from one (`LaggedFactorState`).
+  LaggedFactorState factor_state() const { return age_.state(refresh_, valid_); }
+  LinearSolverStatus restore_factor_state(const P& objective, const LaggedFactorState& state) {
+    return age_.restore(state, [&](const Vector& x, PhaseTimes& t) { return refresh(objective, x, t); });
   }
   /// r = H₀⁻¹ q (two sparse triangular solves).
   void apply(const Vector& q, Vector& r, PhaseTimes&) const { r = ic_->solve(q); }
@@ -119,6 +129,7 @@ class IncompleteCholeskyInverse {
   }
 
   HessianRefresh refresh_;
+  LaggedFactorAge age_;
   std::unique_ptr<Factorization> ic_;  // (Eigen's IncompleteCholesky is neither copyable nor movable)
   SparseMatrix H_;  // the lagged Hessian (model Hessian for the initial step)
   SparseMatrix A_;  // what is factorized: H_ without the couplings of decoupled DOFs

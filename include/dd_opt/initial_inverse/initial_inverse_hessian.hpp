@@ -5,7 +5,9 @@
 ///
 /// `solve_lbfgs` (solvers/lbfgs.hpp) calls `prepare` once at the start of every solve, `apply`
 /// inside every two-loop recursion, `update` with every accepted pair (s, y), and reads
-/// `model_hessian()` for the quadratic-model first step. An operator built on a lagged matrix
+/// `model_hessian()` for the quadratic-model first step, and, where the operator has it,
+/// `end_solve(iterations)` at the end of every solve (a lagged operator's `HessianRefresh`
+/// schedule counts the iterations of its solves). An operator built on a lagged matrix
 /// that can be recomputed mid-solve also models `RefreshableOperator`; L-BFGS then honours
 /// `LbfgsOptions::in_solve_refresh`. An operator with a `shift()` member (the relative diagonal
 /// shift of its current factorization, linear/shifted_factorization.hpp) has it recorded in
@@ -23,9 +25,12 @@
 #include "dd_opt/objective/objective.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <concepts>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace dd_opt {
 
@@ -155,10 +160,148 @@ class FixedMatrixInverse {
   int factorizations_ = 0;
 };
 
-/// When a lagged Hessian is (re)computed at the start of a solve.
-enum class HessianRefresh {
-  kEverySolve,  ///< at the start point of every solve (default)
-  kManual,      ///< only when `refresh()` is called (e.g. at the end of each time step)
+/// When a lagged operator recomputes and refactorizes its matrix at the start of a solve (its
+/// factorization schedule across solves; `InSolveRefresh` adds refreshes inside one). A refresh
+/// is due at the start of a solve when the operator holds no valid factorization, when the
+/// objective's fixed set differs from the one the factors were made for (factors of another
+/// fixed set would move fixed DOFs), or when one of these triggers fires:
+///
+/// - `period` P > 0: the current factors have served P solves (the solve under way when they
+///   were made counts as their first; a `refresh()` between solves makes the next one the first).
+///   P = 1 refreshes at the start of every solve.
+/// - `iteration_growth` r > 0: the previous solve took more than r × the iterations of the first
+///   solve on the current factors (at least 1): the lagged matrix no longer models the problem.
+///   A time integrator's frames change slowly, so the factors of one frame serve the next ones
+///   until their iteration counts rise.
+///
+/// Both 0 is the manual schedule: only `refresh()` (e.g. at the end of each time step, as the
+/// original DOT does) and the two conditions above refresh. An operator learns the iterations of
+/// a solve from its `end_solve(iterations)`, which `solve_lbfgs` and `solve_gsdd` call.
+struct HessianRefresh {
+  int period = 1;
+  double iteration_growth = 0.0;
+
+  /// {1, 0}: at the start point of every solve (the default), but for one that follows a
+  /// `refresh()` between solves
+  static const HessianRefresh kEverySolve;
+  static const HessianRefresh kManual;      ///< {0, 0}: only when `refresh()` is called
+
+  bool operator==(const HessianRefresh&) const = default;
+
+  bool validate(std::string* error) const {
+    auto fail = [&](const char* m) {
+      if (error) *error = m;
+      return false;
+    };
+    if (period < 0) return fail("refresh period must be >= 0");
+    if (!(iteration_growth == 0.0 || (iteration_growth >= 1.0 && std::isfinite(iteration_growth))))
+      return fail("refresh iteration growth must be 0 (off) or finite and >= 1");
+    return true;
+  }
+
+  /// Every field, named as here.
+  OptionRecord record() const {
+    OptionRecord r;
+    r.add("period", period);
+    r.add("iteration_growth", iteration_growth);
+    return r;
+  }
+};
+inline constexpr HessianRefresh HessianRefresh::kEverySolve{1, 0.0};
+inline constexpr HessianRefresh HessianRefresh::kManual{0, 0.0};
+
+/// A lagged operator's factors as a checkpoint keeps them: the point the lagged matrix was
+/// evaluated at and how long the factors have served. An operator restored from it (a refresh
+/// at `point`, then the counts) continues its schedule as the saved one would have, bit for
+/// bit where the objective's Hessian at a point is the same after the restart (as a time
+/// step's is: the masses and the elastic Hessian). An empty `point`: nothing to restore (no
+/// valid factors, or a schedule that refreshes at the next solve's start anyway).
+struct LaggedFactorState {
+  Vector point;
+  int solves = 0;             ///< solves begun on the factors
+  int first_iterations = -1;  ///< iterations of the first solve on them (-1: none ended yet)
+  int last_iterations = -1;   ///< iterations of the latest solve on them
+};
+
+/// How long a lagged operator's current factors have served, for its `HessianRefresh`
+/// schedule: the solves begun on them, the iterations of the first and of the latest solve on
+/// them, the point and the fixed set they were made for. An operator calls `due` in `prepare`,
+/// `refreshed` after every refresh and `solve_ended` from its `end_solve`.
+class LaggedFactorAge {
+ public:
+  /// Whether a refresh is due at the start of a solve on `objective` (see `HessianRefresh`),
+  /// given whether the operator holds a valid factorization. Counts the solve as one on the
+  /// current factors when none is due.
+  template <class P>
+  bool due(const HessianRefresh& rule, const P& objective, bool valid) {
+    in_solve_ = true;
+    const bool growth = rule.iteration_growth > 0.0 && first_iterations_ >= 0 &&
+                        last_iterations_ > rule.iteration_growth * std::max(first_iterations_, 1);
+    const bool is_due = !valid || fixed_set_changed(objective) || (rule.period > 0 && solves_ >= rule.period) || growth;
+    if (!is_due) ++solves_;
+    return is_due;
+  }
+  /// After a refresh at `x` and `objective`'s current fixed set: new factors, serving the
+  /// solve under way if there is one.
+  template <class P>
+  void refreshed(const P& objective, const Vector& x) {
+    solves_ = in_solve_ ? 1 : 0;
+    first_iterations_ = last_iterations_ = -1;
+    point_ = x;
+    fixed_.clear();
+    if constexpr (HasFixedDofs<P>)
+      if (provides_fixed_dofs(objective))
+        for (const auto f : objective.fixed_dofs()) fixed_.push_back(f != 0);
+  }
+  /// At the end of a solve that took `iterations` iterations (nothing if no solve was begun:
+  /// one that ended before it prepared the operator).
+  void solve_ended(int iterations) {
+    if (!in_solve_) return;
+    in_solve_ = false;
+    if (first_iterations_ < 0) first_iterations_ = iterations;
+    last_iterations_ = iterations;
+  }
+  /// Solves begun on the current factors.
+  int solves() const { return solves_; }
+
+  /// The state a restart needs under `rule` for an operator whose factors are `valid` (empty
+  /// point where it needs none: invalid factors, or period 1, which refreshes at the next
+  /// solve's start).
+  LaggedFactorState state(const HessianRefresh& rule, bool valid) const {
+    if (!valid || rule.period == 1) return {};
+    return {point_, solves_, first_iterations_, last_iterations_};
+  }
+  /// Restores saved factors: `refresh(state.point, times)` (the operator's refresh), then
+  /// their counts. Nothing for an empty point.
+  template <class Refresh>
+  LinearSolverStatus restore(const LaggedFactorState& state, Refresh&& refresh) {
+    if (state.point.size() == 0) return LinearSolverStatus::kSuccess;
+    PhaseTimes t;
+    const LinearSolverStatus s = refresh(state.point, t);
+    solves_ = state.solves;
+    first_iterations_ = state.first_iterations;
+    last_iterations_ = state.last_iterations;
+    return s;
+  }
+
+ private:
+  template <class P>
+  bool fixed_set_changed(const P& objective) const {
+    if constexpr (HasFixedDofs<P>) {
+      if (!provides_fixed_dofs(objective)) return !fixed_.empty();
+      const auto& fixed = objective.fixed_dofs();
+      return !std::equal(fixed_.begin(), fixed_.end(), fixed.begin(), fixed.end(),
+                         [](std::uint8_t a, auto b) { return a == (b != 0); });
+    } else {
+      return false;
+    }
+  }
+
+  int solves_ = 0;
+  int first_iterations_ = -1, last_iterations_ = -1;
+  bool in_solve_ = false;
+  Vector point_;                     ///< where the factors' matrix was evaluated
+  std::vector<std::uint8_t> fixed_;  ///< 1 for a DOF fixed when the factors were made
 };
 
 /// Refreshes of a lagged operator *inside* one solve, on top of `HessianRefresh`: before the
@@ -239,13 +382,14 @@ concept RefreshableOperator = requires(Op& op, const P& objective, const Vector&
 template <SecondOrderObjective P>
 class LaggedHessianInverse {
  public:
-  /// @throws std::invalid_argument if `fallback` does not validate.
+  /// @throws std::invalid_argument if `refresh` or `fallback` does not validate.
   explicit LaggedHessianInverse(HessianRefresh refresh = HessianRefresh::kEverySolve,
                                 LinearSolverType type = LinearSolverType::kCholmodSupernodal,
                                 FallbackOptions fallback = {})
       : refresh_(refresh), solver_(type), fallback_(fallback) {
     std::string error;
-    if (!fallback_.validate(&error)) throw std::invalid_argument("LaggedHessianInverse: " + error);
+    if (!refresh_.validate(&error) || !fallback_.validate(&error))
+      throw std::invalid_argument("LaggedHessianInverse: " + error);
   }
 
   /// Evaluates and factorizes the Hessian at `x` now.
@@ -271,11 +415,18 @@ class LaggedHessianInverse {
     analyzed_ = true;
     t.factorization += sw.seconds();
     valid_ = s == LinearSolverStatus::kSuccess;
+    age_.refreshed(objective, x);
     return s;
   }
   LinearSolverStatus prepare(const P& objective, const Vector& x0, PhaseTimes& t) {
-    if (refresh_ == HessianRefresh::kEverySolve || !valid_) return refresh(objective, x0, t);
+    if (age_.due(refresh_, objective, valid_)) return refresh(objective, x0, t);
     return LinearSolverStatus::kSuccess;
+  }
+  void end_solve(int iterations) { age_.solve_ended(iterations); }
+  /// The factors' state for a checkpoint, and their restoration from one (`LaggedFactorState`).
+  LaggedFactorState factor_state() const { return age_.state(refresh_, valid_); }
+  LinearSolverStatus restore_factor_state(const P& objective, const LaggedFactorState& state) {
+    return age_.restore(state, [&](const Vector& x, PhaseTimes& t) { return refresh(objective, x, t); });
   }
   void apply(const Vector& q, Vector& r, PhaseTimes&) { solver_.solve(q, r); }
   void update(const Vector&, const Vector&) {}
@@ -287,6 +438,7 @@ class LaggedHessianInverse {
 
  private:
   HessianRefresh refresh_;
+  LaggedFactorAge age_;
   SparseCholesky solver_;
   FallbackOptions fallback_;
   double shift_ = 0.0;

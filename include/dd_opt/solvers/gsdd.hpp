@@ -13,8 +13,9 @@
 /// The subdomain matrices, their factorizations and the refresh policy are those of
 /// `DecomposedInverse` (initial_inverse/decomposed_inverse.hpp), which GSDD uses through its per-subdomain
 /// back-solve `solve_subdomain`; nothing of DOT's machinery is duplicated. By default the lagged
-/// Hessian is refreshed at the start point of every solve; with `HessianRefresh::kManual` only
-/// on `refresh()` (the original: at the end of each time step).
+/// Hessian is refreshed at the start point of every solve; its `HessianRefresh` may keep it
+/// across solves, or refresh it only on `refresh()` (`kManual`; the original: at the end of
+/// each time step).
 ///
 /// Differences from the original, on purpose:
 /// * The gradient is the **full** gradient, evaluated once after every accepted subdomain step
@@ -79,7 +80,9 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
   const int factorizations_before = op.factorizations();
   auto finish = [&]() {
     book.summary.factorizations = op.factorizations() - factorizations_before;
-    return book.finish();
+    SolverSummary summary = book.finish();
+    op.end_solve(summary.iterations);
+    return summary;
   };
   Vector g, g_new, x_new, x_before, p_local;
   double f;

@@ -82,6 +82,14 @@ class Method {
   virtual void set_stopping(const StoppingCriteria& stopping) = 0;
   /// Lets a method with a manually refreshed lagged matrix refresh it at `x`.
   virtual void refresh_at(const Vector& /*x*/) {}
+  /// The state of a lagged method's factors that a restart needs to continue as this run would
+  /// (`LaggedFactorState`; an empty point for the other methods, and where none is needed).
+  virtual LaggedFactorState lagged_factor_state() const { return {}; }
+  /// Rebuilds the lagged factors from a `lagged_factor_state()` of the same problem (nothing for
+  /// an empty point). A status other than kSuccess: the refresh at the saved point failed.
+  virtual LinearSolverStatus restore_lagged_factor_state(const LaggedFactorState& /*state*/) {
+    return LinearSolverStatus::kSuccess;
+  }
   /// Decomposition used, if any (for output of subdomain labels).
   virtual const Decomposition* decomposition() const { return nullptr; }
 };
@@ -127,8 +135,11 @@ struct MethodSettings {
   /// dot, gsdd: shifted refactorization). lbfgs-hi's incomplete factor, lbfgs-pd's constant
   /// matrix, AQP's proxy and plain lbfgs do not use it (refused when enabled).
   FallbackOptions fallback;
-  /// When lagged Hessians (lbfgs-h, lbfgs-hi, lbfgs-jh, dot, gsdd) are refreshed: at the start
-  /// of a solve, and inside it (`options.in_solve_refresh`, which every lagged method applies).
+  /// When lagged Hessians (lbfgs-h, lbfgs-hi, lbfgs-jh, dot, gsdd) are refreshed at the start
+  /// of a solve: at every one (the default), on a period or an iteration-growth trigger across
+  /// solves, or only by `Method::refresh_at`; and inside a solve (`options.in_solve_refresh`,
+  /// which every lagged method applies). Refused by the constructors of the operators when it
+  /// does not validate.
   HessianRefresh refresh = HessianRefresh::kEverySolve;
   /// Connectivity of the term to decompose (DOT, block Jacobi), and its DOFs per node.
   std::optional<ElementIncidence> incidence;
@@ -168,7 +179,7 @@ inline OptionRecord context_choices(const MethodSettings& c) {
   r.add_group("options", c.options.record());
   r.add("linear_solver", dd_opt::to_string(c.linear_solver));
   r.add_group("fallback", c.fallback.record());
-  r.add("refresh", c.refresh == HessianRefresh::kManual ? "manual" : "every_solve");
+  r.add_group("refresh", c.refresh.record());
   r.add("overlap_layers", c.overlap_layers);
   r.add("coarse_basis.rows", c.coarse_basis.rows());
   r.add("coarse_basis.cols", c.coarse_basis.cols());
@@ -319,6 +330,10 @@ class ViewingMethod final : public Method<P> {
   SolverSummary solve(Vector& x) override { return method_->solve(x); }
   void set_stopping(const StoppingCriteria& stopping) override { method_->set_stopping(stopping); }
   void refresh_at(const Vector& x) override { method_->refresh_at(x); }
+  LaggedFactorState lagged_factor_state() const override { return method_->lagged_factor_state(); }
+  LinearSolverStatus restore_lagged_factor_state(const LaggedFactorState& state) override {
+    return method_->restore_lagged_factor_state(state);
+  }
   const Decomposition* decomposition() const override { return method_->decomposition(); }
 
  private:

@@ -22,9 +22,9 @@ namespace {
 
 /// The elastodynamics methods (scene.hpp, methods()): the one list.
 constexpr MethodInfo kMethods[] = {
-    {"dot", true},      {"pn", false},      {"lbfgs-pd", false}, {"lbfgs-h", false},
-    {"lbfgs-hi", false}, {"lbfgs-jh", true}, {"gsdd", true},      {"admm-pd", false},
-    {"admm-dd", true},  {"aqp", false},     {"lbfgs", false},    {"bcqn", false},
+    {"dot", true, true},       {"pn", false, false},   {"lbfgs-pd", false, false}, {"lbfgs-h", false, true},
+    {"lbfgs-hi", false, true}, {"lbfgs-jh", true, true}, {"gsdd", true, true},     {"admm-pd", false, false},
+    {"admm-dd", true, false},  {"aqp", false, false},  {"lbfgs", false, false},    {"bcqn", false, false},
 };
 constexpr auto kMethodNames = [] {
   std::array<std::string_view, std::size(kMethods)> names{};
@@ -182,6 +182,11 @@ bool method_uses_subdomains(std::string_view method) {
   return m && m->uses_subdomains;
 }
 
+bool method_refreshes(std::string_view method) {
+  const MethodInfo* m = find_method(method);
+  return m && m->lagged;
+}
+
 std::string unknown_method_message(std::string_view method) {
   return "unknown method \"" + std::string(method) + "\" (known: " + join(method_names()) + ")";
 }
@@ -207,6 +212,13 @@ PartCount SolverSettings::part_count() const {
 }
 
 int SolverSettings::subdomain_count(Index num_nodes) const { return static_cast<int>(part_count().resolve(num_nodes)); }
+
+HessianRefresh SolverSettings::refresh() const {
+  HessianRefresh r = method == "dot" ? kDotRefresh : HessianRefresh::kEverySolve;
+  if (refresh_period) r.period = *refresh_period;
+  if (refresh_iteration_growth) r.iteration_growth = *refresh_iteration_growth;
+  return r;
+}
 
 double Tolerance::for_step(int step) const {
   if (per_step.empty()) return cn;
@@ -332,6 +344,17 @@ std::vector<std::string> Scene::validation_errors() const {
   if (solver.history < 0) e.push_back("/solver/history must be >= 0, got " + std::to_string(solver.history));
   if (solver.max_iterations < 1)
     e.push_back("/solver/max_iterations must be >= 1, got " + std::to_string(solver.max_iterations));
+  if (solver.refresh_period && *solver.refresh_period < 0)
+    e.push_back("/solver/refresh_period must be >= 0, got " + std::to_string(*solver.refresh_period));
+  if (solver.refresh_iteration_growth) {
+    const double r = *solver.refresh_iteration_growth;
+    if (!(r == 0.0 || (finite(r) && r >= 1.0)))
+      e.push_back("/solver/refresh_iteration_growth must be 0 (off) or >= 1, got " + num(r));
+  }
+  if ((solver.refresh_period || solver.refresh_iteration_growth) && !method_refreshes(solver.method))
+    e.push_back("/solver: method \"" + solver.method +
+                "\" has no lagged Hessian to refresh (refresh_period, refresh_iteration_growth are for dot, "
+                "lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd)");
 
   // tolerance
   if (!finite(tolerance.cn) || !(tolerance.cn > 0.0)) e.push_back("/tolerance/cn must be > 0, got " + num(tolerance.cn));
@@ -472,13 +495,17 @@ Scene scene_from_json(const json& doc, std::string_view source, const std::files
   });
 
   r.opt(doc, root, "solver", [&](const json& j, const std::string& p) {
-    r.object(j, p, {"method", "subdomains", "nodes_per_subdomain", "history", "max_iterations"});
+    r.object(j, p, {"method", "subdomains", "nodes_per_subdomain", "history", "max_iterations", "refresh_period",
+                    "refresh_iteration_growth"});
     r.opt(j, p, "method", [&](const json& k, const std::string& q) { s.solver.method = r.string(k, q); });
     r.opt(j, p, "subdomains", [&](const json& k, const std::string& q) { s.solver.subdomains = r.int32(k, q); });
     r.opt(j, p, "nodes_per_subdomain",
           [&](const json& k, const std::string& q) { s.solver.nodes_per_subdomain = r.int32(k, q); });
     r.opt(j, p, "history", [&](const json& k, const std::string& q) { s.solver.history = r.int32(k, q); });
     r.opt(j, p, "max_iterations", [&](const json& k, const std::string& q) { s.solver.max_iterations = r.int32(k, q); });
+    r.opt(j, p, "refresh_period", [&](const json& k, const std::string& q) { s.solver.refresh_period = r.int32(k, q); });
+    r.opt(j, p, "refresh_iteration_growth",
+          [&](const json& k, const std::string& q) { s.solver.refresh_iteration_growth = r.number(k, q); });
   });
 
   r.opt(doc, root, "tolerance", [&](const json& j, const std::string& p) {
@@ -553,6 +580,8 @@ json to_json(const Scene& s) {
   json solver = {{"method", s.solver.method}, {"history", s.solver.history}, {"max_iterations", s.solver.max_iterations}};
   if (s.solver.subdomains) solver["subdomains"] = *s.solver.subdomains;
   if (s.solver.nodes_per_subdomain) solver["nodes_per_subdomain"] = *s.solver.nodes_per_subdomain;
+  if (s.solver.refresh_period) solver["refresh_period"] = *s.solver.refresh_period;
+  if (s.solver.refresh_iteration_growth) solver["refresh_iteration_growth"] = *s.solver.refresh_iteration_growth;
   j["solver"] = solver;
   json tol = {{"cn", s.tolerance.cn}};
   if (!s.tolerance.per_step.empty()) tol["per_step"] = s.tolerance.per_step;

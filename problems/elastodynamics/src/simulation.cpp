@@ -47,7 +47,6 @@ void from_matrix(const Eigen::MatrixXd& P, Eigen::VectorXd& x) {
   Eigen::Map<RowMatrix>(x.data(), P.rows(), P.cols()) = P;
 }
 
-using detail::kCheckpointMagic;
 
 template <class Model, int d>
 class SimulationImpl final : public Simulation {
@@ -171,12 +170,13 @@ class SimulationImpl final : public Simulation {
   }
 
   void save_checkpoint(const std::filesystem::path& path) const override {
-    const std::int64_t header[3] = {frame_, num_nodes(), d};
-    std::string bytes(kCheckpointMagic, sizeof kCheckpointMagic);
-    bytes.append(reinterpret_cast<const char*>(header), sizeof header);
-    for (const Eigen::VectorXd* v : {&x_, &v_, &dx_elastic_})
-      bytes.append(reinterpret_cast<const char*>(v->data()), static_cast<std::size_t>(v->size()) * sizeof(double));
-    mesh::write_file_atomic(path, bytes);
+    detail::CheckpointState state;
+    state.frame = frame_;
+    state.x = x_;
+    state.v = v_;
+    state.dx_elastic = dx_elastic_;
+    state.lagged = method_->lagged_factor_state();
+    mesh::write_file_atomic(path, detail::checkpoint_bytes(state, num_nodes(), d));
   }
 
   void load_checkpoint(const std::filesystem::path& path) override {
@@ -192,6 +192,9 @@ class SimulationImpl final : public Simulation {
     frame_ = state.frame;
     apply_fixed_set();
     build_method();
+    // The lagged factors the saved run kept into its next step, rebuilt where it made them.
+    if (method_->restore_lagged_factor_state(state.lagged) != LinearSolverStatus::kSuccess)
+      throw std::runtime_error(path.string() + ": the lagged factors saved in the checkpoint cannot be refactorized");
   }
 
  private:
@@ -366,6 +369,7 @@ class SimulationImpl final : public Simulation {
     // the scene's L-BFGS history only for a method that uses one.
     context.options = registry.default_options(scene_.solver.method);
     if (registry.uses(scene_.solver.method, "options.history")) context.options.history = scene_.solver.history;
+    if (registry.uses(scene_.solver.method, "refresh")) context.refresh = scene_.solver.refresh();
     context.options.keep_records = true;
     if (callback_)
       context.options.callback = [this](const IterationRecord& r, const Vector& x) { return callback_(r, x); };

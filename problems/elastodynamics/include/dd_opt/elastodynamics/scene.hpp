@@ -7,6 +7,7 @@
 
 #include "dd_opt/core/types.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
+#include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
 #include "dd_opt/elastodynamics/grid_mesh.hpp"
 #include "dd_opt/elastodynamics/warm_start.hpp"
 
@@ -48,6 +49,7 @@ std::optional<SnhParametrization> parse_snh_parametrization(std::string_view s);
 struct MethodInfo {
   std::string_view name;
   bool uses_subdomains = false;  ///< dot, gsdd, lbfgs-jh, admm-dd: /solver/subdomains applies
+  bool lagged = false;           ///< dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd: /solver/refresh_* apply
 };
 /// THE list of elastodynamics methods, in the order of docs/scene-format.md: dot, pn, lbfgs-pd,
 /// lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd, admm-pd, admm-dd, aqp, lbfgs. It is exactly the names of
@@ -62,6 +64,9 @@ bool is_known_method(std::string_view method);
 /// True for the methods that use a decomposition (methods()' uses_subdomains: dot, gsdd,
 /// lbfgs-jh, admm-dd); false for an unknown name.
 bool method_uses_subdomains(std::string_view method);
+/// True for the methods on a lagged Hessian (methods()' lagged: dot, lbfgs-h, lbfgs-hi,
+/// lbfgs-jh, gsdd), whose refresh schedule the scene may set; false for an unknown name.
+bool method_refreshes(std::string_view method);
 /// The one message for an unknown method, in the registry's format (MethodRegistry::create):
 /// `unknown method "NAME" (known: dot, pn, ...)`, the names of method_names().
 std::string unknown_method_message(std::string_view method);
@@ -118,12 +123,21 @@ struct ScriptSettings {
 /// The original's default number of subdomains (a missing, 0 or 1 count becomes 4).
 inline constexpr int kDefaultSubdomains = 4;
 
+/// DOT's refresh schedule across time steps unless the scene sets one.
+inline constexpr HessianRefresh kDotRefresh = HessianRefresh::kEverySolve;
+
 struct SolverSettings {
   std::string method = "dot";                ///< one of method_names()
   std::optional<int> subdomains;             ///< explicit subdomain count (≥ 1)
   std::optional<int> nodes_per_subdomain;    ///< alternative: PartCount's ⌊n/B⌋ + 1 subdomains
   int history = 5;                           ///< L-BFGS pairs (≥ 0)
   int max_iterations = 10000;                ///< per time step (ADMM: the script's iteration count)
+  /// When a lagged method (dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd) refactorizes its lagged
+  /// Hessian across time steps (`HessianRefresh`: after `refresh_period` steps on the same
+  /// factors, 0 = no limit; when a step takes more than `refresh_iteration_growth` × the
+  /// iterations of the first step on them, 0 = off). Unset: `refresh()`'s defaults.
+  std::optional<int> refresh_period;
+  std::optional<double> refresh_iteration_growth;
   /// The decomposition's part count: PartCount{subdomains, 0}, else PartCount{0, nodes_per_subdomain}
   /// (PartCount::resolve's rule ⌊n/B⌋ + 1, the original's `DOT -1 B`: horse7K 7476/1024 → 8,
   /// kingkong18K → 18, monkey18K → 18; where it gives 1 the original exits silently, we run with
@@ -131,6 +145,9 @@ struct SolverSettings {
   PartCount part_count() const;
   /// part_count().resolve(num_nodes).
   int subdomain_count(Index num_nodes) const;
+  /// The refresh schedule of `method` across time steps: the fields above where set, else the
+  /// method's default (every time step; dot: `kDotRefresh`).
+  HessianRefresh refresh() const;
   bool operator==(const SolverSettings&) const = default;
 };
 
