@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -235,10 +236,17 @@ void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--refresh-period", a.refresh_period,
                   "dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd: refactorize the lagged Hessian after this many time steps "
-                  "on the same factors (1: every step; 0: no limit; overrides the scene)");
+                  "on the same factors (1: every step; 0: no limit; overrides the scene)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--refresh-growth", a.refresh_growth,
                   "... and when a time step takes more than this many times the iterations of the first step on "
-                  "them (0: off; overrides the scene)");
+                  "them (0: off; overrides the scene)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            const double r = std::strtod(text.c_str(), nullptr);
+            return r == 0.0 || (r >= 1.0 && std::isfinite(r)) ? "" : "must be 0 (off) or >= 1, got " + text;
+          },
+          "0 or >= 1"));
 }
 
 }  // namespace

@@ -8,6 +8,9 @@ dd_opt_add_test(test_fallbacks SOURCES test_fallbacks.cpp)
 # It counts CHOLMOD's allocations through SuiteSparse's configuration, so it links CHOLMOD itself.
 dd_opt_add_test(test_sparse_cholesky NO_ASAN SOURCES test_sparse_cholesky.cpp LIBS CHOLMOD::CHOLMOD)
 dd_opt_add_test(test_nonfinite SOURCES test_nonfinite.cpp)
+# Counts the heap allocations of DOT's iterations by replacing the C allocator of its own
+# executable, which the sanitizers' allocator cannot share: release only.
+dd_opt_add_test(test_allocations NO_ASAN SOURCES test_allocations.cpp)
 
 # Built, not run: the core headers compile against dd_opt::core alone and include no METIS,
 # CHOLMOD, nlohmann/json or <dlfcn.h> header (core_headers_check.cpp).

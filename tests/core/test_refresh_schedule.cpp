@@ -165,8 +165,8 @@ TEST_CASE("the factor age counts solves from a refresh, the one under way includ
   age.solve_ended(2);
   CHECK(age.due(growth, objective, true));
 
-  // Period 1: a refresh inside a solve serves that solve, so the next one refreshes again; a
-  // refresh between solves serves the next one.
+  // Period 1: the start of every solve refreshes, after a refresh inside the previous solve
+  // and after one between solves alike.
   LaggedFactorAge every;
   const HessianRefresh period1 = HessianRefresh::kEverySolve;
   CHECK(every.due(period1, objective, false));
@@ -180,15 +180,24 @@ TEST_CASE("the factor age counts solves from a refresh, the one under way includ
   every.solve_ended(3);
   every.refreshed(objective, point);  // between solves (Method::refresh_at)
   CHECK(every.solves() == 0);
-  CHECK_FALSE(every.due(period1, objective, true));
-  CHECK(every.solves() == 1);
-  every.solve_ended(3);
   CHECK(every.due(period1, objective, true));
-  // A solve that ended before preparing the operator (a non-finite start) is not counted.
+  // Period 2: a refresh between solves makes the next solve the first on the factors.
+  LaggedFactorAge two;
+  two.refreshed(objective, point);  // between solves
+  CHECK_FALSE(two.due(HessianRefresh{2, 0.0}, objective, true));
+  two.solve_ended(3);
+  CHECK_FALSE(two.due(HessianRefresh{2, 0.0}, objective, true));
+  two.solve_ended(3);
+  CHECK(two.due(HessianRefresh{2, 0.0}, objective, true));
+  // A solve that ended before preparing the operator (a non-finite start) is not counted: its
+  // 50 iterations are not the latest solve's.
   LaggedFactorAge unprepared;
+  const HessianRefresh growth1{0, 1.0};
+  CHECK(unprepared.due(growth1, objective, false));
   unprepared.refreshed(objective, point);
+  unprepared.solve_ended(10);
   unprepared.solve_ended(50);
-  CHECK_FALSE(unprepared.due(HessianRefresh{0, 1.0}, objective, true));
+  CHECK_FALSE(unprepared.due(growth1, objective, true));
 }
 
 TEST_CASE("a changed fixed set refactorizes a kept factorization, and the newly fixed DOFs stay where they are") {
@@ -196,7 +205,7 @@ TEST_CASE("a changed fixed set refactorizes a kept factorization, and the newly 
   auto obj = make_problem(net);
   LbfgsOptions options = dot_default_options();
   options.stopping.gradient_tolerance = 1e-8;
-  auto check = [&](auto& op, const char* name) {
+  auto check = [&](auto& op, const std::string& name) {
     CAPTURE(name);
     obj.set_fixed_dofs(net.top_row_fixed());
     Vector x = net.rest_positions;
@@ -253,7 +262,7 @@ TEST_CASE("a refresh schedule that does not validate is refused by every lagged 
     CAPTURE(bad.iteration_growth);
     std::string error;
     CHECK_FALSE(bad.validate(&error));
-    const std::string field = bad.period < 0 ? "period" : "iteration growth";
+    const std::string field = bad.period < 0 ? "refresh.period" : "refresh.iteration_growth";
     CHECK(error.find(field) != std::string::npos);
     CHECK_THROWS_WITH_AS(LaggedHessianInverse<NetObjective>{bad}, doctest::Contains(field.c_str()), std::invalid_argument);
     CHECK_THROWS_WITH_AS(IncompleteCholeskyInverse<NetObjective>{bad}, doctest::Contains(field.c_str()),

@@ -94,6 +94,57 @@ TEST_CASE("checkpoint: a corrupt frame count, size or value is an error, not an 
   fs::remove_all(dir);
 }
 
+TEST_CASE("checkpoint with lagged factors: written only when they outlive the step, corrupt counts and values are errors") {
+  Scene scene = test_support::grid_scene("stretch", "dot");
+  const fs::path dir = fs::temp_directory_path() / "dd_opt_test_checkpoint_factors";
+  fs::create_directories(dir);
+  const fs::path every = dir / "every.ckpt", kept = dir / "kept.ckpt", bad = dir / "bad.ckpt";
+  scene.solver.refresh_period = 1;
+  auto sim = test_support::make_simulation(scene);
+  sim->step();
+  sim->save_checkpoint(every);
+  CHECK(slurp(every).substr(0, 8) == "DDOPTCK1");  // refreshed at the next step anyway: no factors saved
+  scene.solver.refresh_period = 3;
+  sim = test_support::make_simulation(scene);
+  sim->step();
+  sim->save_checkpoint(kept);
+  const std::string bytes = slurp(kept);
+  REQUIRE(bytes.substr(0, 8) == "DDOPTCK2");
+  const std::size_t n = static_cast<std::size_t>(sim->num_nodes()) * 2;
+  const std::size_t counts_at = 32 + 3 * n * sizeof(double);
+  REQUIRE(bytes.size() == counts_at + 24 + n * sizeof(double));
+  std::int64_t counts[3];
+  std::memcpy(counts, bytes.data() + counts_at, sizeof counts);
+  CHECK(counts[0] == 1);  // one step on the factors
+  CHECK(counts[1] >= 0);  // its iterations, the first's and the latest's
+  CHECK(counts[2] == counts[1]);
+  auto load = [&](const std::string& b) {
+    spit(bad, b);
+    auto fresh = test_support::make_simulation(scene);
+    return error_of([&] { fresh->load_checkpoint(bad); });
+  };
+  // Each count out of range, and an iteration count of a solve whose partner says none ended.
+  for (const auto& [at, value] : {std::pair{0, std::int64_t{-1}}, std::pair{0, std::int64_t{1} << 40},
+                                  std::pair{1, std::int64_t{-2}}, std::pair{2, std::int64_t{1} << 33},
+                                  std::pair{2, std::int64_t{-1}}}) {
+    CAPTURE(at);
+    CAPTURE(value);
+    std::string b = bytes;
+    std::memcpy(b.data() + counts_at + at * sizeof(std::int64_t), &value, sizeof value);
+    CHECK(load(b).find("the lagged factors' counts in the checkpoint") != std::string::npos);
+  }
+  CHECK(load(bytes.substr(0, bytes.size() - 1)).find("truncated checkpoint") != std::string::npos);
+  CHECK(load(bytes + "x").find("1 unexpected bytes after the checkpoint's data") != std::string::npos);
+  std::string nan_point = bytes;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::memcpy(nan_point.data() + counts_at + 24 + 2 * sizeof(double), &nan, sizeof nan);
+  CHECK(load(nan_point).find("non-finite lagged-factor point of node 1") != std::string::npos);
+  auto fresh = test_support::make_simulation(scene);
+  fresh->load_checkpoint(kept);
+  CHECK(fresh->frame() == 1);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("a duration of more than INT_MAX time steps is a SceneError naming the line or key") {
   // frames_from_duration's std::invalid_argument used to escape both readers.
   const std::string script = "time 1e300 0.025\nshape grid\n";

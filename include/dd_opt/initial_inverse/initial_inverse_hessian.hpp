@@ -168,22 +168,21 @@ class FixedMatrixInverse {
 ///
 /// - `period` P > 0: the current factors have served P solves (the solve under way when they
 ///   were made counts as their first; a `refresh()` between solves makes the next one the first).
-///   P = 1 refreshes at the start of every solve.
+///   P = 1 refreshes at the start of every solve, also of one that follows a `refresh()`.
 /// - `iteration_growth` r > 0: the previous solve took more than r × the iterations of the first
-///   solve on the current factors (at least 1): the lagged matrix no longer models the problem.
-///   A time integrator's frames change slowly, so the factors of one frame serve the next ones
-///   until their iteration counts rise.
+///   solve on the current factors (at least 1), a sign that the lagged matrix models the problem
+///   worse than when it was made. For factors made inside a solve (`InSolveRefresh`), that
+///   solve's iterations, those before the refresh included, are the first's.
 ///
 /// Both 0 is the manual schedule: only `refresh()` (e.g. at the end of each time step, as the
 /// original DOT does) and the two conditions above refresh. An operator learns the iterations of
-/// a solve from its `end_solve(iterations)`, which `solve_lbfgs` and `solve_gsdd` call.
+/// a solve from its `end_solve(iterations)`, which `solve_lbfgs`, `solve_gsdd` and `solve_aqp`
+/// call; under a solver that does not, the growth trigger never fires.
 struct HessianRefresh {
   int period = 1;
   double iteration_growth = 0.0;
 
-  /// {1, 0}: at the start point of every solve (the default), but for one that follows a
-  /// `refresh()` between solves
-  static const HessianRefresh kEverySolve;
+  static const HessianRefresh kEverySolve;  ///< {1, 0}: at the start point of every solve (the default)
   static const HessianRefresh kManual;      ///< {0, 0}: only when `refresh()` is called
 
   bool operator==(const HessianRefresh&) const = default;
@@ -193,9 +192,9 @@ struct HessianRefresh {
       if (error) *error = m;
       return false;
     };
-    if (period < 0) return fail("refresh period must be >= 0");
+    if (period < 0) return fail("refresh.period must be >= 0");
     if (!(iteration_growth == 0.0 || (iteration_growth >= 1.0 && std::isfinite(iteration_growth))))
-      return fail("refresh iteration growth must be 0 (off) or finite and >= 1");
+      return fail("refresh.iteration_growth must be 0 (off) or finite and >= 1");
     return true;
   }
 
@@ -215,7 +214,8 @@ inline constexpr HessianRefresh HessianRefresh::kManual{0, 0.0};
 /// at `point`, then the counts) continues its schedule as the saved one would have, bit for
 /// bit where the objective's Hessian at a point is the same after the restart (as a time
 /// step's is: the masses and the elastic Hessian). An empty `point`: nothing to restore (no
-/// valid factors, or a schedule that refreshes at the next solve's start anyway).
+/// valid factors, or factors whose period is over, which the next solve's start refreshes
+/// anyway).
 struct LaggedFactorState {
   Vector point;
   int solves = 0;             ///< solves begun on the factors
@@ -237,7 +237,7 @@ class LaggedFactorAge {
     in_solve_ = true;
     const bool growth = rule.iteration_growth > 0.0 && first_iterations_ >= 0 &&
                         last_iterations_ > rule.iteration_growth * std::max(first_iterations_, 1);
-    const bool is_due = !valid || fixed_set_changed(objective) || (rule.period > 0 && solves_ >= rule.period) || growth;
+    const bool is_due = !valid || fixed_set_changed(objective) || period_over(rule) || growth;
     if (!is_due) ++solves_;
     return is_due;
   }
@@ -265,10 +265,10 @@ class LaggedFactorAge {
   int solves() const { return solves_; }
 
   /// The state a restart needs under `rule` for an operator whose factors are `valid` (empty
-  /// point where it needs none: invalid factors, or period 1, which refreshes at the next
-  /// solve's start).
+  /// point where it needs none: invalid factors, or a period that is over, so that the next
+  /// solve's start refreshes them anyway).
   LaggedFactorState state(const HessianRefresh& rule, bool valid) const {
-    if (!valid || rule.period == 1) return {};
+    if (!valid || period_over(rule)) return {};
     return {point_, solves_, first_iterations_, last_iterations_};
   }
   /// Restores saved factors: `refresh(state.point, times)` (the operator's refresh), then
@@ -285,6 +285,11 @@ class LaggedFactorAge {
   }
 
  private:
+  /// Whether `rule`'s period asks for new factors at the next solve's start.
+  bool period_over(const HessianRefresh& rule) const {
+    return rule.period == 1 || (rule.period > 1 && solves_ >= rule.period);
+  }
+
   template <class P>
   bool fixed_set_changed(const P& objective) const {
     if constexpr (HasFixedDofs<P>) {

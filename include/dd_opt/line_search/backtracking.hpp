@@ -82,11 +82,13 @@ struct LineSearchResult {
 };
 
 /// Searches along `p` from `x` (energy `f0`, gradient `g0`), writing the accepted point into
-/// `x_new`. On failure `x_new == x`.
+/// `x_new`. On failure `x_new == x`. `trial_gradient`, where given, holds the gradients of the
+/// trials in the rounding-noise band (its contents afterwards are unspecified; it must not be
+/// `x`, `g0`, `p` or `x_new`), so that a solver's iteration allocates no vector for them.
 template <Objective P>
 LineSearchResult backtracking_line_search(const P& objective, const Vector& x, double f0, const Vector& g0,
                                           const Vector& p, double initial_step, const LineSearchOptions& options,
-                                          Vector& x_new) {
+                                          Vector& x_new, Vector* trial_gradient = nullptr) {
   LineSearchResult result;
   result.value = f0;
   const double slope = g0.dot(p);
@@ -123,7 +125,8 @@ LineSearchResult backtracking_line_search(const P& objective, const Vector& x, d
     }
     if (gradient_checks < options.max_gradient_checks && std::isfinite(f) && std::abs(f - f0) <= noise) {
       ++gradient_checks;
-      Vector g_trial;
+      Vector local;
+      Vector& g_trial = trial_gradient ? *trial_gradient : local;
       objective.value_gradient(x_new, g_trial);
       if (g_trial.squaredNorm() < g0_norm_sq) {
         result.step = alpha;

@@ -124,6 +124,7 @@ SolverSummary solve_aqp(const P& objective, Vector& x, Op& op, const AqpOptions&
   const int factorizations_before = op.factorizations();
   detail::AqpDirection<P, Op> strategy(op, options);
   summary = run_descent_loop(objective, x, strategy, options, std::move(name));
+  if constexpr (requires { op.end_solve(summary.iterations); }) op.end_solve(summary.iterations);
   summary.factorizations = op.factorizations() - factorizations_before;
   summary.options = options.record();
   return summary;

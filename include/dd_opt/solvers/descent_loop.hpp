@@ -150,7 +150,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       if (dir.ok) {
         Stopwatch sw;
         ls = backtracking_line_search(objective, *base, base_f, *base_g, p, dir.initial_step, options.line_search,
-                                      x_new);
+                                      x_new, &g_new);  // g_new is evaluated at the accepted point below
         t.line_search += sw.seconds();
         rec.line_search_evaluations += ls.evaluations;
       }

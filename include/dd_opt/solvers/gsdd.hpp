@@ -143,7 +143,7 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
       LineSearchResult ls;
       if (gp < 0.0) {
         Stopwatch sw;
-        ls = backtracking_line_search(objective, x, f, g, p, 1.0, options.line_search, x_new);
+        ls = backtracking_line_search(objective, x, f, g, p, 1.0, options.line_search, x_new, &g_new);
         t.line_search += sw.seconds();
         rec.line_search_evaluations += ls.evaluations;
       } else {

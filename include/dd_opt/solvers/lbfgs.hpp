@@ -15,7 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
+#include <vector>
 #include <limits>
 
 namespace dd_opt {
@@ -83,7 +83,15 @@ class LbfgsDirection {
   LbfgsDirection(Op& op, const LbfgsOptions& options) : op_(op), options_(options) {}
 
   void begin(const P& objective, const Vector& x, const Vector&, PhaseTimes& t) {
-    pairs_.clear();
+    clear_history();
+    // The history's vectors, allocated once per solve rather than in its iterations (no more
+    // slots than the solve can fill).
+    ring_.resize(static_cast<std::size_t>(std::min(options_.history, options_.stopping.max_iterations)));
+    for (Pair& slot : ring_) {
+      slot.s.resize(x.size());
+      slot.y.resize(x.size());
+    }
+    alpha_.reserve(ring_.size());
     prepare_status_ = op_.prepare(objective, x, t);
     schedule_.reset();
   }
@@ -93,7 +101,7 @@ class LbfgsDirection {
     if constexpr (RefreshableOperator<Op, P>) {
       if (schedule_.due(options_.in_solve_refresh, f)) {
         prepare_status_ = op_.refresh(objective, x, t);
-        pairs_.clear();
+        clear_history();
       }
     }
     if (prepare_status_ != LinearSolverStatus::kSuccess)
@@ -102,8 +110,8 @@ class LbfgsDirection {
     Stopwatch sw;
     two_loop(g, p, t);
     const double gp = backend().dot(g, p);
-    if (!(gp < 0.0) && !pairs_.empty()) {
-      pairs_.clear();
+    if (!(gp < 0.0) && count_ > 0) {
+      clear_history();
       two_loop(g, p, t);
     }
     if (!(backend().dot(g, p) < 0.0)) p = -g;  // the initial operator itself failed to give descent
@@ -119,22 +127,23 @@ class LbfgsDirection {
     const double sy = backend().dot(s, y);
     op_.update(s, y);
     if (options_.history == 0 || !(sy > 0.0 && sy > options_.curvature_threshold * backend().dot(y, y))) return;
-    if (static_cast<int>(pairs_.size()) < options_.history) {
-      pairs_.push_back({s, y, 1.0 / sy});
-      return;
+    // A ring of `history` pairs: a full history's oldest pair takes the new one.
+    std::size_t slot;
+    if (count_ < ring_.size()) {
+      slot = (oldest_ + count_) % ring_.size();
+      ++count_;
+    } else {
+      slot = oldest_;
+      oldest_ = (oldest_ + 1) % ring_.size();
     }
-    // A full history: the oldest pair's vectors take the new one instead of two new vectors.
-    Pair pair = std::move(pairs_.front());
-    pairs_.pop_front();
-    pair.s = s;
-    pair.y = y;
-    pair.rho = 1.0 / sy;
-    pairs_.push_back(std::move(pair));
+    ring_[slot].s = s;
+    ring_[slot].y = y;
+    ring_[slot].rho = 1.0 / sy;
   }
 
   bool restart() {
-    if (pairs_.empty()) return false;
-    pairs_.clear();
+    if (count_ == 0) return false;
+    clear_history();
     return true;
   }
 
@@ -144,17 +153,27 @@ class LbfgsDirection {
     double rho;
   };
 
+  /// The k-th pair of the history, oldest first.
+  const Pair& pair(std::size_t k) const { return ring_[(oldest_ + k) % ring_.size()]; }
+  /// Drops the pairs; their vectors stay allocated for the next ones.
+  void clear_history() {
+    count_ = 0;
+    oldest_ = 0;
+  }
+
   void two_loop(const Vector& g, Vector& p, PhaseTimes& t) {
     q_ = -g;
-    alpha_.resize(pairs_.size());
-    for (std::size_t k = pairs_.size(); k-- > 0;) {
-      alpha_[k] = pairs_[k].rho * backend().dot(pairs_[k].s, q_);
-      q_.noalias() -= alpha_[k] * pairs_[k].y;
+    alpha_.resize(count_);
+    for (std::size_t k = count_; k-- > 0;) {
+      const Pair& pk = pair(k);
+      alpha_[k] = pk.rho * backend().dot(pk.s, q_);
+      q_.noalias() -= alpha_[k] * pk.y;
     }
     op_.apply(q_, p, t);
-    for (std::size_t k = 0; k < pairs_.size(); ++k) {
-      const double beta = pairs_[k].rho * backend().dot(pairs_[k].y, p);
-      p.noalias() += (alpha_[k] - beta) * pairs_[k].s;
+    for (std::size_t k = 0; k < count_; ++k) {
+      const Pair& pk = pair(k);
+      const double beta = pk.rho * backend().dot(pk.y, p);
+      p.noalias() += (alpha_[k] - beta) * pk.s;
     }
   }
 
@@ -178,7 +197,9 @@ class LbfgsDirection {
   Op& op_;
   const LbfgsOptions& options_;
   SharedMemoryBackend shared_memory_;
-  std::deque<Pair> pairs_;
+  std::vector<Pair> ring_;  ///< the history's `history` slots
+  std::size_t oldest_ = 0;  ///< slot of the oldest pair
+  std::size_t count_ = 0;   ///< pairs held
   std::vector<double> alpha_;
   Vector q_, Bp_;
   LinearSolverStatus prepare_status_ = LinearSolverStatus::kNotAnalyzed;

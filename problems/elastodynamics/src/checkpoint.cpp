@@ -75,8 +75,9 @@ CheckpointState parse_checkpoint(std::string_view bytes, const std::string& name
     std::memcpy(counts, p, sizeof counts);
     p += sizeof counts;
     const int limit = std::numeric_limits<int>::max();
+    // first and latest iterations are both -1 (no solve ended on the factors yet) or both counts.
     if (counts[0] < 0 || counts[0] > limit || counts[1] < -1 || counts[1] > limit || counts[2] < -1 ||
-        counts[2] > limit)
+        counts[2] > limit || (counts[1] < 0) != (counts[2] < 0))
       throw std::runtime_error(name + ": the lagged factors' counts in the checkpoint (" + std::to_string(counts[0]) +
                                " solves, " + std::to_string(counts[1]) + " and " + std::to_string(counts[2]) +
                                " iterations) are out of range");

@@ -34,7 +34,7 @@ std::string checkpoint_bytes(const CheckpointState& state, Index num_nodes, int 
 /// Parses the bytes of a checkpoint for a mesh of `num_nodes` nodes in dimension `dim` whose
 /// scene has `max_frame` frames. Throws std::runtime_error naming `name` for a wrong magic, a
 /// different mesh, a frame outside [0, max_frame], a size that is not exactly the expected one,
-/// or a non-finite value.
+/// lagged-factor counts out of range or inconsistent, or a non-finite value.
 CheckpointState parse_checkpoint(std::string_view bytes, const std::string& name, Index num_nodes, int dim,
                                  int max_frame);
 /// Reads the file at `path` and parses it with parse_checkpoint.

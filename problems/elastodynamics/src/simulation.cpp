@@ -47,7 +47,6 @@ void from_matrix(const Eigen::MatrixXd& P, Eigen::VectorXd& x) {
   Eigen::Map<RowMatrix>(x.data(), P.rows(), P.cols()) = P;
 }
 
-
 template <class Model, int d>
 class SimulationImpl final : public Simulation {
   using Elastic = isotropic::SimplexEnergy<Model, d>;
@@ -150,7 +149,12 @@ class SimulationImpl final : public Simulation {
   void set_iteration_callback(IterationCallback callback) override {
     const bool had = static_cast<bool>(callback_);
     callback_ = std::move(callback);
-    if (had != static_cast<bool>(callback_)) build_method();  // the method's options record whether one is set
+    if (had == static_cast<bool>(callback_)) return;
+    // The method's options record whether one is set: a new method, on the factors it kept.
+    const LaggedFactorState kept = method_->lagged_factor_state();
+    build_method();
+    if (method_->restore_lagged_factor_state(kept) != LinearSolverStatus::kSuccess)
+      throw std::runtime_error("set_iteration_callback: the kept lagged factors cannot be refactorized");
   }
   Index num_fixed_nodes() const override { return static_cast<Index>(script_.fixed_nodes().size()); }
 

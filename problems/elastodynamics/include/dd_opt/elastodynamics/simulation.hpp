@@ -82,10 +82,13 @@ class Simulation {
   /// Σ mᵢ vᵢ (linear momentum), for tests.
   virtual Eigen::VectorXd linear_momentum() const = 0;
 
-  /// Writes the state after the current frame (binary, bit-exact).
+  /// Writes the state after the current frame (binary, bit-exact), with the method's lagged
+  /// factors where they outlive the frame (a refresh schedule other than every step: the
+  /// point they were made at and how long they have served).
   virtual void save_checkpoint(const std::filesystem::path& path) const = 0;
   /// Restores a state written by `save_checkpoint` of the same scene; the animation script is
-  /// replayed to the same frame so the handles and their state match exactly.
+  /// replayed to the same frame so the handles and their state match exactly, and saved lagged
+  /// factors are refactorized at their point, so the following frames are those of the saved run.
   virtual void load_checkpoint(const std::filesystem::path& path) = 0;
 };
 
