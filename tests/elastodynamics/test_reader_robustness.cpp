@@ -127,8 +127,11 @@ TEST_CASE("checkpoint with lagged factors: written only when they outlive the st
   for (const auto& [at, value] : {std::pair{0, std::int64_t{-1}}, std::pair{0, std::int64_t{1} << 40},
                                   std::pair{1, std::int64_t{-2}}, std::pair{2, std::int64_t{1} << 33},
                                   std::pair{2, std::int64_t{-1}}}) {
-    CAPTURE(at);
-    CAPTURE(value);
+    // Named copies, not the bindings: clang 14 cannot capture bindings in CAPTURE's lambda.
+    const int count = at;
+    const std::int64_t written = value;
+    CAPTURE(count);
+    CAPTURE(written);
     std::string b = bytes;
     std::memcpy(b.data() + counts_at + at * sizeof(std::int64_t), &value, sizeof value);
     CHECK(load(b).find("the lagged factors' counts in the checkpoint") != std::string::npos);

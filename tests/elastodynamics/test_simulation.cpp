@@ -210,3 +210,24 @@ TEST_CASE("DOT keeps its subdomain factors across time steps on a refresh period
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("setting an iteration callback keeps the lagged factors a refresh period still holds") {
+  Scene scene = test_support::grid_scene("stretch", "dot");
+  scene.solver.refresh_period = 3;
+  auto sim = test_support::make_simulation(scene);
+  REQUIRE(sim->step().converged);
+  CHECK(sim->last_summary().factorizations == 1);
+  int calls = 0;
+  sim->set_iteration_callback([&](const dd_opt::IterationRecord&, const dd_opt::Vector&) {
+    ++calls;
+    return dd_opt::CallbackResult::kContinue;
+  });
+  REQUIRE(sim->step().converged);
+  CHECK(sim->last_summary().factorizations == 0);  // the second step on the factors of the first
+  CHECK(calls == sim->last_summary().iterations);
+  sim->set_iteration_callback({});
+  REQUIRE(sim->step().converged);
+  CHECK(sim->last_summary().factorizations == 0);  // the third
+  REQUIRE(sim->step().converged);
+  CHECK(sim->last_summary().factorizations == 1);
+}
