@@ -3,7 +3,7 @@
 #   make test     # the whole test suite: release build + ctest, then ASan/UBSan build + ctest
 # Other targets: deps, build, build-<preset>, test-<preset> (preset: release, debug, asan),
 # build-fuzz, fuzz (each reader fuzzer for a bounded number of executions; part of `make test`),
-# fuzz-long (>= 10^6 executions each), bench, bench-large, bench-isotropic, clean. Every target stops at the first
+# fuzz-long (>= 10^6 executions each), bench, bench-large, bench-huge (huge-mesh: only its mesh), bench-isotropic, clean. Every target stops at the first
 # failing command with a non-zero status.
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -25,6 +25,16 @@ BENCH_CMD ?= ./build/release/apps/dd_opt bench $(BENCH_SCENES) --data-dir $(DATA
 BENCH_LARGE_CMD ?= ./build/release/apps/dd_opt bench bench/scenes/armadillo310K_stretch_DOT.txt --data-dir $(DATA_DIR) \
                    --out bench_large_out --frames 10 --repeats 3 --methods dot,pn,lbfgs-pd,lbfgs-h
 
+# `make bench-huge`: a million-tet armadillo generated here (bench/README.md): TetGen meshes the
+# boundary of the shared 310K-tet armadillo with a volume bound, into $(HUGE_DIR)/tet; the same
+# stretch, 10 frames, the four methods.
+HUGE_DIR ?= build/bench-huge
+HUGE_MAX_VOLUME ?= 1.3e-7
+HUGE_MESH := $(HUGE_DIR)/tet/armadillo_tetgen1M.1.ele
+BENCH_HUGE_ARGS ?= --frames 10 --repeats 3 --methods dot,pn,lbfgs-pd,lbfgs-h
+BENCH_HUGE_CMD ?= ./build/release/apps/dd_opt bench bench/scenes/generated/armadillo1M_stretch_DOT.txt --data-dir $(HUGE_DIR) \
+                  --out bench_huge_out $(BENCH_HUGE_ARGS)
+
 # `make bench-isotropic`: ns/element of the isotropic energies (problems/isotropic/bench_isotropic.cpp):
 # elements, repetitions.
 BENCH_ISOTROPIC_ARGS ?= 50000 7
@@ -37,7 +47,7 @@ FUZZ_LONG_RUNS ?= 1000000
 FUZZ_LONG_TIME ?= 0
 FUZZ_ARGS ?=
 
-.PHONY: deps build demo test bench bench-large bench-isotropic clean build-fuzz fuzz fuzz-long $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
+.PHONY: deps build demo test bench bench-large bench-huge huge-mesh bench-isotropic clean build-fuzz fuzz fuzz-long $(addprefix build-,$(PRESETS)) $(addprefix test-,$(PRESETS))
 
 deps:
 	bash scripts/install-deps.sh
@@ -76,6 +86,17 @@ bench: build-release
 
 bench-large: build-release
 	$(BENCH_LARGE_CMD)
+
+$(HUGE_MESH):
+	bash scripts/install-deps.sh --bench
+	mkdir -p $(HUGE_DIR)/tet
+	python3 bench/msh_boundary_to_off.py $(DATA_DIR)/tet/armadillo_tetgen310K.msh $(HUGE_DIR)/tet/armadillo_tetgen1M.off
+	tetgen -pYq1.4a$(HUGE_MAX_VOLUME) -Q $(HUGE_DIR)/tet/armadillo_tetgen1M.off
+
+huge-mesh: $(HUGE_MESH)
+
+bench-huge: build-release $(HUGE_MESH)
+	$(BENCH_HUGE_CMD)
 
 bench-isotropic: build-release
 	cmake --build --preset release --target bench_isotropic

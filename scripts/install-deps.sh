@@ -4,6 +4,8 @@
 #
 #   scripts/install-deps.sh          # as root: installs what is missing; otherwise prints the
 #                                    # sudo line to run and exits 1
+#   scripts/install-deps.sh --bench  # also what only `make bench-huge` needs (TetGen, which
+#                                    # generates its million-tet mesh)
 #
 # Nothing is downloaded at configure or build time; these packages are the only dependencies.
 set -euo pipefail
@@ -16,6 +18,11 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   libspectra-dev
 )
+case "${1:-}" in
+  "") ;;
+  --bench) packages+=(tetgen) ;;
+  *) echo "install-deps: unknown argument '$1' (the only one is --bench)" >&2; exit 2 ;;
+esac
 
 say() { echo "install-deps: $*" >&2; }
 

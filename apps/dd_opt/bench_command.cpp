@@ -1,8 +1,10 @@
 // `dd_opt bench`: scenes × methods at the same tolerance, each run in its own process (so peak
 // memory is per run), medians over repeats, a table on stdout and bench.json / bench.md, and PNG
 // plots (plots/<scene>_convergence.png, plots/<scene>_subdomain_sweep.png).
+#include "bench_floor.hpp"
 #include "bench_plots.hpp"
 #include "commands.hpp"
+#include "memory_bandwidth.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -21,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -30,6 +33,9 @@ extern char** environ;
 namespace dd_opt::cli {
 
 namespace fs = std::filesystem;
+using bench::BandwidthKernel;
+using bench::BandwidthProbeOptions;
+using bench::measure_bandwidth;
 
 namespace {
 
@@ -51,8 +57,23 @@ struct RunResult {
   double s_per_frame = 0, it_per_frame = 0, ls_per_frame = 0, peak_rss_mb = 0;
   bool all_converged = false;
   std::map<std::string, double> shares;
+  std::optional<IterationTraffic> traffic;  // L-BFGS methods: the iteration's memory floor
   nlohmann::json summary;
 };
+
+/// The working set of the main-memory bandwidth figure bench.json records: far above any cache.
+constexpr std::size_t kMainMemoryProbeBytes = std::size_t{512} << 20;
+
+/// The highest rate of the probe's kernels over `bytes` on `threads` threads: what divides an
+/// iteration's bytes into its floor (so that the floor is a lower bound).
+double best_bandwidth(std::size_t bytes, int threads) {
+  BandwidthProbeOptions probe;
+  probe.threads = threads;
+  double best = 0.0;
+  for (BandwidthKernel k : {BandwidthKernel::kRead, BandwidthKernel::kCopy, BandwidthKernel::kTriad})
+    best = std::max(best, measure_bandwidth(k, bytes, probe));
+  return best;
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -119,6 +140,7 @@ RunResult run_one(const std::string& scene, const std::string& method, int frame
     for (auto& [k, v] : fr["time_split_s"].items()) split[k] += v.get<double>();
   }
   r.ok = true;
+  r.traffic = iteration_traffic(r.summary);
   r.all_converged = conv;
   r.s_per_frame = total / f.size();
   r.it_per_frame = iters / f.size();
@@ -246,16 +268,28 @@ int run_bench(const BenchArgs& a) {
   std::ostringstream md, figures;  // figures after the table, which an image would otherwise break
   if (!scenes.empty()) {
     md << "| scene | method | s/frame | it/frame | ls evals/frame | gradient | hessian | factorization | back-solves | "
-          "line search | peak MB | converged |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    std::printf("%-28s %-9s %9s %9s %8s %6s %6s %6s %6s %6s %8s %s\n", "scene", "method", "s/frame", "it/frame",
-                "ls/frame", "grad", "hess", "fact", "solve", "ls", "peakMB", "conv");
+          "line search | peak MB | ms/it | converged |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::printf("%-28s %-9s %9s %9s %8s %6s %6s %6s %6s %6s %8s %7s %s\n", "scene", "method", "s/frame", "it/frame",
+                "ls/frame", "grad", "hess", "fact", "solve", "ls", "peakMB", "ms/it", "conv");
   }
+  // The memory floors are computed after every run: a spawned run's peak RSS starts from this
+  // process's (posix_spawn shares its memory until the exec), so the probe's buffers must not
+  // precede one.
+  struct PendingFloor {
+    std::string scene, method;
+    double ms_per_it, loop_ms_per_it;
+    IterationTraffic traffic;
+    size_t result;  // index in out["results"]
+  };
+  std::vector<PendingFloor> floors;
   out["plots"] = nlohmann::json::array();
   for (const auto& scene : scenes) {
     std::vector<std::pair<std::string, fs::path>> first_runs;  // for the convergence plot
     for (const auto& method : a.methods) {
       std::vector<double> t, it, ls, mem;
       std::map<std::string, std::vector<double>> shares;
+      std::optional<IterationTraffic> traffic;  // the same in every repeat: the counts do not vary
       bool conv = true, ok = true;
       for (int rep = 0; rep < a.repeats; ++rep) {
         const fs::path dir = fs::path(a.out) / "runs" / (stem(scene) + "_" + method + "_" + std::to_string(rep));
@@ -265,6 +299,7 @@ int run_bench(const BenchArgs& a) {
           ok = false;
           break;
         }
+        if (rep == 0) traffic = r.traffic;
         t.push_back(r.s_per_frame);
         it.push_back(r.it_per_frame);
         ls.push_back(r.ls_per_frame);
@@ -277,21 +312,27 @@ int run_bench(const BenchArgs& a) {
       }
       if (!ok) {
         std::printf("%-28s %-9s failed (see %s)\n", stem(scene).c_str(), method.c_str(), a.out.c_str());
-        md << "| " << stem(scene) << " | " << method << " | failed | | | | | | | | | |\n";
+        md << "| " << stem(scene) << " | " << method << " | failed | | | | | | | | | | |\n";
         continue;
       }
       auto sh = [&](const char* k) { return median(shares[k]); };
-      std::printf("%-28s %-9s %9.3f %9.1f %8.1f %5.0f%% %5.0f%% %5.0f%% %5.0f%% %5.0f%% %8.0f %s\n",
+      // Time per iteration, all of it and without the refreshes (Hessian assembly and
+      // factorization), against the memory floor of the run's iterations.
+      const double ms_per_it = median(it) > 0 ? 1e3 * median(t) / median(it) : 0.0;
+      const double loop_ms_per_it = ms_per_it * std::max(0.0, 1.0 - sh("hessian") - sh("factorization"));
+      if (traffic && ms_per_it > 0)
+        floors.push_back({stem(scene), method, ms_per_it, loop_ms_per_it, *traffic, out["results"].size()});
+      std::printf("%-28s %-9s %9.3f %9.1f %8.1f %5.0f%% %5.0f%% %5.0f%% %5.0f%% %5.0f%% %8.0f %7.2f %s\n",
                   stem(scene).c_str(), method.c_str(), median(t), median(it), median(ls), 100 * sh("gradient"),
                   100 * sh("hessian"), 100 * sh("factorization"), 100 * sh("direction"), 100 * sh("line_search"),
-                  median(mem), conv ? "yes" : "NO");
+                  median(mem), ms_per_it, conv ? "yes" : "NO");
       std::fflush(stdout);
-      char row[512];
+      char row[640];
       std::snprintf(row, sizeof row,
-                    "| %s | %s | %.3f | %.1f | %.1f | %.0f%% | %.0f%% | %.0f%% | %.0f%% | %.0f%% | %.0f | %s |\n",
+                    "| %s | %s | %.3f | %.1f | %.1f | %.0f%% | %.0f%% | %.0f%% | %.0f%% | %.0f%% | %.0f | %.2f | %s |\n",
                     stem(scene).c_str(), method.c_str(), median(t), median(it), median(ls), 100 * sh("gradient"),
                     100 * sh("hessian"), 100 * sh("factorization"), 100 * sh("direction"), 100 * sh("line_search"),
-                    median(mem), conv ? "yes" : "no");
+                    median(mem), ms_per_it, conv ? "yes" : "no");
       md << row;
       out["results"].push_back({{"scene", scene}, {"method", method}, {"s_per_frame_median", median(t)},
                                 {"s_per_frame_all", t}, {"it_per_frame", median(it)},
@@ -300,6 +341,7 @@ int run_bench(const BenchArgs& a) {
                                                  {"factorization", sh("factorization")},
                                                  {"back_solves_and_lbfgs", sh("direction")},
                                                  {"line_search", sh("line_search")}}},
+                                {"ms_per_iteration", ms_per_it},
                                 {"all_converged", conv}});
     }
     const fs::path png = fs::path(a.out) / "plots" / (stem(scene) + "_convergence.png");
@@ -342,9 +384,61 @@ int run_bench(const BenchArgs& a) {
       md << "\n![" << stem(scene) << " subdomain sweep](plots/" << png.filename().string() << ")\n";
     }
   }
+  if (!floors.empty()) {
+    // Main memory's bandwidth, for the record; each floor uses the bandwidth over its own working set.
+    BandwidthProbeOptions probe;
+    probe.threads = a.threads;
+    out["memory_bandwidth_gb_s"] = {{"working_set_bytes", kMainMemoryProbeBytes},
+                                    {"read", measure_bandwidth(BandwidthKernel::kRead, kMainMemoryProbeBytes, probe)},
+                                    {"triad", measure_bandwidth(BandwidthKernel::kTriad, kMainMemoryProbeBytes, probe)}};
+    md << "\nMemory floor of an iteration: the bytes an L-BFGS iteration of the run must move (MB: element data "
+          "and vectors of its evaluations, its back-solves' factors, the quadratic-model Hessian product, the "
+          "two-loop's pairs), over the highest bandwidth (read, copy or triad) "
+       << a.threads << " threads reach on a working set of the iteration's size (main memory: "
+       << out["memory_bandwidth_gb_s"]["read"].get<double>() << " GB/s read, "
+       << out["memory_bandwidth_gb_s"]["triad"].get<double>()
+       << " GB/s triad). ms/it: s/frame over it/frame; loop: without the refreshes (Hessian assembly, "
+          "factorization).\n\n"
+          "| scene | method | evaluations/it | elements | vectors | factors | model | history | working set MB | GB/s "
+          "| floor ms/it | ms/it | × floor | loop ms/it | loop × floor |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::printf("\nmemory floor (MB per iteration; main memory %.1f GB/s read)\n%-28s %-9s %6s %8s %8s %8s %8s %8s %9s %7s "
+                "%8s %7s %6s %7s %6s\n",
+                out["memory_bandwidth_gb_s"]["read"].get<double>(), "scene", "method", "evals", "elements", "vectors",
+                "factors", "model", "history", "workingMB", "GB/s", "floor", "ms/it", "xfloor", "loop", "xloop");
+    for (const PendingFloor& f : floors) {
+      const IterationTraffic& t = f.traffic;
+      const double gb_s = best_bandwidth(static_cast<std::size_t>(t.working_set), a.threads);
+      const double floor_ms = 1e3 * t.total() / (gb_s * 1e9);
+      const double mb = 1e-6;
+      std::printf("%-28s %-9s %6.2f %8.2f %8.2f %8.2f %8.2f %8.2f %9.1f %7.1f %8.3f %7.2f %6.1f %7.2f %6.1f\n",
+                  f.scene.c_str(), f.method.c_str(), t.evaluations, mb * t.elements, mb * t.vectors, mb * t.factors,
+                  mb * t.model, mb * t.history, mb * t.working_set, gb_s, floor_ms, f.ms_per_it, f.ms_per_it / floor_ms,
+                  f.loop_ms_per_it, f.loop_ms_per_it / floor_ms);
+      char row[640];
+      std::snprintf(row, sizeof row,
+                    "| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.1f | %.3f | %.2f | %.1f | %.2f | %.1f |\n",
+                    f.scene.c_str(), f.method.c_str(), t.evaluations, mb * t.elements, mb * t.vectors, mb * t.factors,
+                    mb * t.model, mb * t.history, mb * t.working_set, gb_s, floor_ms, f.ms_per_it, f.ms_per_it / floor_ms,
+                    f.loop_ms_per_it, f.loop_ms_per_it / floor_ms);
+      md << row;
+      out["results"][f.result]["memory_floor"] = {
+          {"floor_ms_per_iteration", floor_ms},
+          {"bandwidth_gb_s", gb_s},
+          {"working_set_bytes", t.working_set},
+          {"bytes_per_iteration",
+           {{"elements", t.elements}, {"vectors", t.vectors}, {"factors", t.factors}, {"model_hessian", t.model},
+            {"history", t.history}, {"total", t.total()}}},
+          {"evaluations_per_iteration", t.evaluations},
+          {"measured_over_floor", f.ms_per_it / floor_ms},
+          {"loop_ms_per_iteration", f.loop_ms_per_it},
+          {"loop_over_floor", f.loop_ms_per_it / floor_ms}};
+    }
+  }
   md << "\nBLAS: " << out["blas"].get<std::string>() << "; ";
   if (!scenes.empty()) md << a.frames << " frames, ";
   md << "median of " << a.repeats << " runs, " << a.threads << " threads.\n";
+
   std::ofstream(fs::path(a.out) / "bench.json") << out.dump(2) << "\n";
   std::ofstream(fs::path(a.out) / "bench.md") << md.str();
   std::printf("\nBLAS: %s\nwrote %s/bench.json, %s/bench.md and %zu plots in %s/plots\n",

@@ -129,6 +129,19 @@ struct SparseCholesky::Impl {
     return x.allFinite() ? LinearSolverStatus::kSuccess : LinearSolverStatus::kNumericalIssue;
   }
 
+  long long factor_entries() const {
+    if (!factorized) return 0;
+    if (cholmod) {
+      const cholmod_factor* L = cholmod->factor();
+      if (L->is_super) return static_cast<long long>(L->xsize);
+      const int* nz = static_cast<const int*>(L->nz);  // a simplicial factor: column counts
+      long long total = 0;
+      for (size_t j = 0; j < L->n; ++j) total += nz[j];
+      return total;
+    }
+    return static_cast<long long>(ldlt->matrixL().nestedExpression().nonZeros()) + rows;
+  }
+
   LinearSolverType type;
   std::unique_ptr<Cholmod> cholmod;
   std::unique_ptr<Ldlt> ldlt;
@@ -172,5 +185,6 @@ LinearSolverStatus SparseCholesky::status() const {
 }
 bool SparseCholesky::factorized() const { return impl_ && impl_->factorized; }
 Index SparseCholesky::rows() const { return static_cast<Index>(impl_ ? impl_->rows : -1); }
+long long SparseCholesky::factor_entries() const { return impl_ ? impl_->factor_entries() : 0; }
 
 }  // namespace dd_opt

@@ -67,6 +67,7 @@ nlohmann::json to_json(const SolverSummary& s, bool with_records) {
                    {"iterations", s.iterations},
                    {"line_search_evaluations", s.line_search_evaluations},
                    {"factorizations", s.factorizations},
+                   {"factor_entries", s.factor_entries},
                    {"restarts", s.restarts},
                    {"regularized_iterations", s.regularized_iterations},
                    {"gradient_descent_iterations", s.gradient_descent_iterations},

@@ -123,3 +123,9 @@ add_test(NAME cli:deform_far_handles_message
     --rule "x max 0.1 translate 1e200 0 0" -o "${_bad_numbers}/work/deform_far" --method pn --quiet --no-picture)
 set_tests_properties(cli:deform_far_handles_message PROPERTIES
   PASS_REGULAR_EXPRESSION "increment 1 \\(the handles 1 of the way to their targets\\): the pn solve hit a non-finite value \\(the energy at the starting point is not finite \\(inf\\)\\); the handle targets are up to 1e\\+200 from their rest positions[^\n]*\nexit status 1")
+# dd_opt bench's memory floor: the bytes of an L-BFGS iteration from a summary, the bandwidth probe.
+dd_opt_add_test(test_bench_floor SOURCES test_bench_floor.cpp "${PROJECT_SOURCE_DIR}/apps/dd_opt/bench_floor.cpp"
+  "${PROJECT_SOURCE_DIR}/bench/memory_bandwidth.cpp" LIBS nlohmann_json::nlohmann_json Eigen3::Eigen)
+if(TARGET test_bench_floor)
+  target_include_directories(test_bench_floor PRIVATE "${PROJECT_SOURCE_DIR}/apps/dd_opt" "${PROJECT_SOURCE_DIR}/bench")
+endif()

@@ -64,5 +64,13 @@ string(JSON it_pn GET "${bench}" results 1 it_per_frame)
 if(NOT results EQUAL 2 OR NOT sweep EQUAL 2 OR NOT it_pn GREATER 0)
   message(FATAL_ERROR "unexpected bench.json: ${bench}")
 endif()
+# DOT's iterations get a memory floor (in ms, with the bytes behind it); PN's, a factorization
+# each, none.
+string(JSON floor_dot GET "${bench}" results 0 memory_floor floor_ms_per_iteration)
+string(JSON factor_bytes GET "${bench}" results 0 memory_floor bytes_per_iteration factors)
+string(JSON floor_pn ERROR_VARIABLE pn_has_no_floor GET "${bench}" results 1 memory_floor)
+if(NOT floor_dot GREATER 0 OR NOT factor_bytes GREATER 0 OR NOT pn_has_no_floor)
+  message(FATAL_ERROR "unexpected memory floors in bench.json: ${bench}")
+endif()
 expect_files("${WORK}/bench/plots" demo_bunny5K_tss_convergence.png demo_bunny5K_tss_subdomain_sweep.png)
 message(STATUS "dd_opt CLI checks passed")

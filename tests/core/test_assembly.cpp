@@ -145,6 +145,59 @@ TEST_CASE("the line search clamps to the feasible step and reports why it fails"
 }
 
 namespace {
+/// BoundedQuadratic counting its evaluations of each kind.
+struct CountingQuadratic : BoundedQuadratic {
+  mutable int values = 0, gradients = 0;
+  double value(const Vector& x) const {
+    ++values;
+    return BoundedQuadratic::value(x);
+  }
+  double value_gradient(const Vector& x, Vector& g) const {
+    ++gradients;
+    g = x - Vector::Constant(2, 3.0);
+    return BoundedQuadratic::value(x);
+  }
+};
+}  // namespace
+
+TEST_CASE("a line search whose first trial is accepted evaluates the objective once, with the gradient there") {
+  CountingQuadratic q;
+  Vector x = Vector::Zero(2), g, x_new, g_new;
+  const double f0 = q.value_gradient(x, g);
+  const Vector p = -0.1 * g;  // a first trial well inside the domain, accepted
+  LineSearchOptions options;
+  q.gradients = 0;
+  LineSearchResult r = backtracking_line_search(q, x, f0, g, p, 1.0, options, x_new, &g_new);
+  REQUIRE(r.ok());
+  CHECK(r.gradient_evaluated);
+  CHECK(q.values == 0);
+  CHECK(q.gradients == 1);
+  CHECK(r.value == q.BoundedQuadratic::value(x_new));
+  CHECK(g_new == x_new - Vector::Constant(2, 3.0));
+  // Without a vector for it, or with the option off, the search evaluates energies only.
+  q.gradients = 0;
+  r = backtracking_line_search(q, x, f0, g, p, 1.0, options, x_new);
+  CHECK_FALSE(r.gradient_evaluated);
+  CHECK((q.values == 1 && q.gradients == 0));
+  options.gradient_with_first_trial = false;
+  q.values = 0;
+  r = backtracking_line_search(q, x, f0, g, p, 1.0, options, x_new, &g_new);
+  CHECK_FALSE(r.gradient_evaluated);
+  CHECK((q.values == 1 && q.gradients == 0));
+  // A rejected first trial (Armijo's 0.99 along a long step, as in the test above): the later
+  // trials evaluate energies only, and no gradient of an accepted point is at hand.
+  options.gradient_with_first_trial = true;
+  options.armijo = 0.99;
+  options.max_evaluations = 10;
+  q.values = 0;
+  q.gradients = 0;
+  r = backtracking_line_search(q, x, f0, g, Vector(1e3 * p), 1.0, options, x_new, &g_new);
+  CHECK(q.gradients == 1);
+  CHECK(q.values == r.evaluations - 1);
+  CHECK_FALSE(r.gradient_evaluated);
+}
+
+namespace {
 /// One two-DOF element, f = ½ xᵀAx, with each derivative it reports optionally wrong: a checker
 /// that passes it must fail it once a defect is switched on.
 struct DefectiveQuadratic {

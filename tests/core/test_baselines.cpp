@@ -55,9 +55,13 @@ struct BlockedObjective {
   double value(const Vector& x) const {
     return moved(x) ? std::numeric_limits<double>::infinity() : inner->value(x);
   }
-  double value_gradient(const Vector& x, Vector& g) const { return inner->value_gradient(x, g); }
+  double value_gradient(const Vector& x, Vector& g) const {
+    const double f = inner->value_gradient(x, g);
+    return moved(x) ? std::numeric_limits<double>::infinity() : f;
+  }
   double value_gradient_hessian(const Vector& x, Vector& g, SparseMatrix& H) const {
-    return inner->value_gradient_hessian(x, g, H);
+    const double f = inner->value_gradient_hessian(x, g, H);
+    return moved(x) ? std::numeric_limits<double>::infinity() : f;
   }
   const SparseMatrix& hessian_pattern() const { return inner->hessian_pattern(); }
 };

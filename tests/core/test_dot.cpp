@@ -374,3 +374,39 @@ TEST_CASE("the registry's dot, run on a view of the objective, takes the iterate
     CHECK((y - x).norm() == 0.0);
   }
 }
+
+TEST_CASE("a solve's summary reports the entries of the factors its directions back-solve with") {
+  SpringNet net(14, 10);
+  auto obj = make_problem(net);
+  LbfgsOptions options = dot_default_options();
+  options.stopping.gradient_tolerance = 1e-9;
+
+  // DOT: the four subdomain factors together; with one subdomain, L-BFGS-H's factor exactly.
+  auto dot4 = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{4});
+  auto dot1 = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{1});
+  LaggedHessianInverse<decltype(obj)> lagged;
+  CHECK(dot4.factor_entries() == 0);  // nothing factorized yet
+  Vector x = net.rest_positions;
+  const SolverSummary s4 = solve_lbfgs(obj, x, dot4, options, "DOT");
+  x = net.rest_positions;
+  const SolverSummary s1 = solve_lbfgs(obj, x, dot1, options, "DOT");
+  x = net.rest_positions;
+  const SolverSummary sh = solve_lbfgs(obj, x, lagged, options);
+  REQUIRE(s4.converged());
+  CHECK(s4.factor_entries == dot4.factor_entries());
+  CHECK(s4.factor_entries > 0);
+  CHECK(s1.factor_entries == sh.factor_entries);
+  // Each subdomain factor holds at least its matrix's lower triangle.
+  long long lower_entries = 0;
+  for (Index k = 0; k < dot4.subdomain_matrices().num_subdomains(); ++k)
+    lower_entries += dot4.subdomain_matrices().matrix(k).nonZeros();
+  CHECK(s4.factor_entries >= lower_entries);
+  // PN reports its factor; plain L-BFGS none.
+  x = net.rest_positions;
+  ProjectedNewtonOptions pn;
+  pn.stopping.gradient_tolerance = 1e-9;
+  CHECK(solve_projected_newton(obj, x, pn).factor_entries == sh.factor_entries);
+  x = net.rest_positions;
+  ScaledIdentityInverse identity;
+  CHECK(solve_lbfgs(obj, x, identity, options).factor_entries == 0);
+}

@@ -186,3 +186,30 @@ TEST_CASE("SparseCholesky: CHOLMOD's kept solution and workspace are freed by a 
   CHECK(count.allocations() > 0);
   CHECK(count.live_blocks() == 0);
 }
+
+TEST_CASE("SparseCholesky: factor_entries counts the factor a solve reads, and 0 without a factorization") {
+  // A tridiagonal SPD matrix: L has no fill, so LDLᵀ stores n − 1 subdiagonal entries and n in D.
+  const Index n = 50;
+  std::vector<Eigen::Triplet<double, Index>> t;
+  for (Index i = 0; i < n; ++i) {
+    t.emplace_back(i, i, 4.0);
+    if (i > 0) t.emplace_back(i, i - 1, -1.0);
+  }
+  SparseMatrix lower(n, n);
+  lower.setFromTriplets(t.begin(), t.end());
+  for (LinearSolverType type : {LinearSolverType::kEigenSimplicialLDLT, LinearSolverType::kCholmodSupernodal}) {
+    CAPTURE(to_string(type));
+    SparseCholesky solver(type);
+    CHECK(solver.factor_entries() == 0);
+    REQUIRE(solver.compute(lower) == LinearSolverStatus::kSuccess);
+    if (type == LinearSolverType::kEigenSimplicialLDLT)
+      CHECK(solver.factor_entries() == 2 * n - 1);
+    else  // supernodes store dense blocks: at least L's 2n − 1 entries, at most n (n + 1) / 2
+      CHECK((solver.factor_entries() >= 2 * n - 1 && solver.factor_entries() <= n * (n + 1) / 2));
+    // A failed factorization leaves none.
+    SparseMatrix indefinite = lower;
+    indefinite.coeffRef(n / 2, n / 2) = -4.0;
+    CHECK(solver.factorize(indefinite) == LinearSolverStatus::kNotPositiveDefinite);
+    CHECK(solver.factor_entries() == 0);
+  }
+}

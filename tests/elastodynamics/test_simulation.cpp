@@ -231,3 +231,25 @@ TEST_CASE("setting an iteration callback keeps the lagged factors a refresh peri
   REQUIRE(sim->step().converged);
   CHECK(sim->last_summary().factorizations == 1);
 }
+
+TEST_CASE("a frame's record counts the objective's evaluations and the factor entries of the solve") {
+  for (const std::string method : {"dot", "pn", "lbfgs-pd"}) {
+    CAPTURE(method);
+    auto sim = test_support::make_simulation(test_support::grid_scene("bend", method));
+    for (int k = 0; k < 2; ++k) {
+      const FrameRecord r = sim->step();
+      REQUIRE(r.converged);
+      CHECK(r.factor_entries == sim->last_summary().factor_entries);
+      CHECK(r.factor_entries > 0);
+      // Every iteration evaluates a gradient at its accepted point, and the line search's
+      // evaluations are each one evaluation of the objective.
+      CHECK(r.gradient_evaluations >= r.iterations);
+      CHECK(r.value_evaluations + r.gradient_evaluations >= r.line_search_evaluations);
+      if (method == "pn") CHECK(r.hessian_evaluations == r.iterations);  // a Hessian per Newton step
+      if (method == "dot") CHECK(r.hessian_evaluations == 1);            // one refresh per step
+      if (method == "lbfgs-pd") CHECK(r.hessian_evaluations == 0);       // a constant matrix
+    }
+    // A triangle's stencil, its 2×2 D_m⁻¹ and its rest area (one material for all).
+    CHECK(sim->element_data_bytes() == 3 * sizeof(dd_opt::Index) + 4 * sizeof(double) + sizeof(double));
+  }
+}

@@ -282,6 +282,15 @@ class DecomposedInverse {
   std::string name() const { return "decomposed-hessian"; }
   const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }
   int factorizations() const { return factorizations_; }
+  /// The subdomain factors' entries, summed (an apply back-solves once in each subdomain), plus
+  /// the coarse level's dense (ZᵀHZ)⁺ and H·Z when there is one.
+  long long factor_entries() const {
+    if (!valid_) return 0;
+    long long total = 0;
+    for (const SparseCholesky& s : solvers_) total += s.factor_entries();
+    if (use_coarse_) total += static_cast<long long>(coarse_inverse_.size()) + hessian_coarse_.nonZeros();
+    return total;
+  }
   /// The largest relative diagonal shift among the current subdomain factorizations (0: none).
   double shift() const { return valid_ ? shift_ : 0.0; }
 

@@ -86,6 +86,8 @@ class IncompleteCholeskyInverse {
   std::string name() const { return "incomplete-cholesky"; }
   const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }
   int factorizations() const { return factorizations_; }
+  /// Nonzeros of the incomplete factor L (each apply solves with L and Lᵀ).
+  long long factor_entries() const { return valid_ ? static_cast<long long>(ic_->matrixL().nonZeros()) : 0; }
 
   /// The lagged Hessian of the last refresh (lower triangle) and its factorization (valid after
   /// the first refresh).

@@ -11,7 +11,9 @@
 /// that can be recomputed mid-solve also models `RefreshableOperator`; L-BFGS then honours
 /// `LbfgsOptions::in_solve_refresh`. An operator with a `shift()` member (the relative diagonal
 /// shift of its current factorization, linear/shifted_factorization.hpp) has it recorded in
-/// every iteration built on it.
+/// every iteration built on it. An operator with `long long factor_entries() const` (the entries
+/// of the factors one `apply` back-solves with, summed over its solves) has it reported in the
+/// summary (`SolverSummary::factor_entries`).
 ///
 /// This file holds the operators of plain L-BFGS (`ScaledIdentityInverse`), L-BFGS-PD
 /// (`FixedMatrixInverse`) and L-BFGS-H (`LaggedHessianInverse`); the incomplete Cholesky
@@ -72,6 +74,15 @@ concept InitialInverseHessian =
       { cop.factorizations() } -> std::convertible_to<int>;
     };
 
+/// `op.factor_entries()` where the operator has that member, else 0.
+template <class Op>
+long long factor_entries_of(const Op& op) {
+  if constexpr (requires { { op.factor_entries() } -> std::convertible_to<long long>; })
+    return op.factor_entries();
+  else
+    return 0;
+}
+
 /// H₀⁻¹ = γ I with γ = sᵀy / yᵀy of the newest pair (1 before the first pair): plain L-BFGS.
 class ScaledIdentityInverse {
  public:
@@ -127,11 +138,12 @@ class FixedMatrixInverse {
     }
     const Eigen::Index n = matrix_.rows();
     r.resize(q.size());
-    Vector qc(n), rc(n);
+    component_q_.resize(n);  // kept: after the first apply, none allocates
+    component_r_.resize(n);
     for (int c = 0; c < components_; ++c) {
-      for (Eigen::Index i = 0; i < n; ++i) qc[i] = q[i * components_ + c];
-      solver_.solve(qc, rc);
-      for (Eigen::Index i = 0; i < n; ++i) r[i * components_ + c] = rc[i];
+      for (Eigen::Index i = 0; i < n; ++i) component_q_[i] = q[i * components_ + c];
+      solver_.solve(component_q_, component_r_);
+      for (Eigen::Index i = 0; i < n; ++i) r[i * components_ + c] = component_r_[i];
     }
   }
   void update(const Vector&, const Vector&) {}
@@ -151,10 +163,13 @@ class FixedMatrixInverse {
   }
   const SparseMatrix* model_hessian() const { return nullptr; }
   int factorizations() const { return factorizations_; }
+  /// One back-solve per coordinate, each with the whole factor.
+  long long factor_entries() const { return components_ * solver_.factor_entries(); }
 
  private:
   SparseMatrix matrix_;
   int components_;
+  Vector component_q_, component_r_;
   SparseCholesky solver_;
   bool factorized_ = false;
   int factorizations_ = 0;
@@ -438,6 +453,7 @@ class LaggedHessianInverse {
   std::string name() const { return "lagged-hessian"; }
   const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }
   int factorizations() const { return factorizations_; }
+  long long factor_entries() const { return valid_ ? solver_.factor_entries() : 0; }
   /// Relative diagonal shift of the current factorization (0: unshifted or none).
   double shift() const { return shift_; }
 

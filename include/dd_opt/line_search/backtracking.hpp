@@ -19,6 +19,17 @@
 /// `roundoff_tolerance · max(1, |E(x)|)` of E(x) is therefore also accepted when its gradient
 /// norm is smaller than at x (an extra gradient evaluation, for at most
 /// `max_gradient_checks` trials of a search, only in that regime).
+///
+/// A solver needs the gradient at the accepted point. With `gradient_with_first_trial` (and a
+/// `trial_gradient` vector to put it in) the first trial evaluates energy and gradient together,
+/// so that a first trial accepted — the common case of a quasi-Newton direction — costs one
+/// evaluation of the objective instead of an energy and then an energy and gradient; the later
+/// trials of a search evaluate the energy only. `LineSearchResult::gradient_evaluated` says
+/// whether `trial_gradient` holds the accepted point's gradient. The energies compared are the
+/// same numbers either way for an objective whose `value` and `value_gradient` return the same
+/// energy; where `value` computes it another way (e.g. from singular values alone, as the
+/// isotropic energies do) the two may differ by a rounding, and only a comparison that close
+/// can come out otherwise.
 
 #include "dd_opt/core/option_record.hpp"
 #include "dd_opt/objective/objective.hpp"
@@ -37,6 +48,7 @@ struct LineSearchOptions {
   double feasible_step_fraction = 0.9;   ///< fraction of the max feasible step tried first ∈ (0, 1]
   double roundoff_tolerance = 1e-13;     ///< relative energy band treated as rounding noise (0 = off)
   int max_gradient_checks = 4;           ///< gradient evaluations per search in that band
+  bool gradient_with_first_trial = true;  ///< evaluate the first trial with its gradient (see above)
 
   bool validate(std::string* error) const {
     auto fail = [&](const char* m) { if (error) *error = m; return false; };
@@ -59,6 +71,7 @@ struct LineSearchOptions {
     r.add("feasible_step_fraction", feasible_step_fraction);
     r.add("roundoff_tolerance", roundoff_tolerance);
     r.add("max_gradient_checks", max_gradient_checks);
+    r.add("gradient_with_first_trial", gradient_with_first_trial);
     return r;
   }
 };
@@ -76,15 +89,18 @@ struct LineSearchResult {
   double value = 0.0;           ///< E(x + α p) (E(x) on failure)
   int evaluations = 0;          ///< energy trials
   bool accepted_by_gradient = false;  ///< accepted in the rounding-noise band on a smaller gradient
+  bool gradient_evaluated = false;    ///< `trial_gradient` holds the gradient at the accepted point
   double max_feasible_step = std::numeric_limits<double>::infinity();
   std::string message;
   bool ok() const { return status == LineSearchStatus::kSuccess; }
 };
 
 /// Searches along `p` from `x` (energy `f0`, gradient `g0`), writing the accepted point into
-/// `x_new`. On failure `x_new == x`. `trial_gradient`, where given, holds the gradients of the
-/// trials in the rounding-noise band (its contents afterwards are unspecified; it must not be
-/// `x`, `g0`, `p` or `x_new`), so that a solver's iteration allocates no vector for them.
+/// `x_new`. On failure `x_new == x`. `trial_gradient`, where given, holds the gradients the
+/// search evaluates (the first trial's, and those of trials in the rounding-noise band), so that
+/// a solver's iteration allocates no vector for them; afterwards it holds the accepted point's
+/// gradient when `gradient_evaluated` says so, else something unspecified. It must not be `x`,
+/// `g0`, `p` or `x_new`.
 template <Objective P>
 LineSearchResult backtracking_line_search(const P& objective, const Vector& x, double f0, const Vector& g0,
                                           const Vector& p, double initial_step, const LineSearchOptions& options,
@@ -116,22 +132,27 @@ LineSearchResult backtracking_line_search(const P& objective, const Vector& x, d
   int gradient_checks = 0;
   for (int k = 0; k < options.max_evaluations; ++k) {
     x_new = x + alpha * p;
-    const double f = objective.value(x_new);
+    const bool with_gradient = k == 0 && options.gradient_with_first_trial && trial_gradient;
+    const double f = with_gradient ? objective.value_gradient(x_new, *trial_gradient) : objective.value(x_new);
     ++result.evaluations;
     if (std::isfinite(f) && f < f0 + options.armijo * alpha * slope) {
       result.step = alpha;
       result.value = f;
+      result.gradient_evaluated = with_gradient;
       return result;
     }
     if (gradient_checks < options.max_gradient_checks && std::isfinite(f) && std::abs(f - f0) <= noise) {
       ++gradient_checks;
       Vector local;
       Vector& g_trial = trial_gradient ? *trial_gradient : local;
-      objective.value_gradient(x_new, g_trial);
+      // The energy that comes with the gradient is the one a solver goes on with: `value` may
+      // compute it another way (e.g. from singular values alone), a rounding apart.
+      const double fg = with_gradient ? f : objective.value_gradient(x_new, g_trial);
       if (g_trial.squaredNorm() < g0_norm_sq) {
         result.step = alpha;
-        result.value = f;
+        result.value = trial_gradient ? fg : f;
         result.accepted_by_gradient = true;
+        result.gradient_evaluated = trial_gradient != nullptr;
         return result;
       }
     }

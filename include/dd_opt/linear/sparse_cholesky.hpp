@@ -99,6 +99,11 @@ class SparseCholesky {
   LinearSolverStatus status() const;
   bool factorized() const;
   Index rows() const;
+  /// Entries of the factor a solve reads, once in its forward and once in its backward sweep:
+  /// CHOLMOD's supernodal factor counts every stored entry of its dense supernode blocks
+  /// (explicit zeros included), Eigen's LDLᵀ the nonzeros of L plus the diagonal D. 0 without
+  /// a successful factorization.
+  long long factor_entries() const;
 
  private:
   struct Impl;  // src/linear/sparse_cholesky.cpp

@@ -126,6 +126,7 @@ SolverSummary solve_aqp(const P& objective, Vector& x, Op& op, const AqpOptions&
   summary = run_descent_loop(objective, x, strategy, options, std::move(name));
   if constexpr (requires { op.end_solve(summary.iterations); }) op.end_solve(summary.iterations);
   summary.factorizations = op.factorizations() - factorizations_before;
+  summary.factor_entries = factor_entries_of(op);
   summary.options = options.record();
   return summary;
 }

@@ -194,6 +194,7 @@ SolverSummary solve_bcqn(const P& objective, Vector& x, FixedMatrixInverse& prox
   detail::BcqnDirection<P> strategy(proxy, options);
   summary = run_descent_loop(objective, x, strategy, options, std::move(name));
   summary.factorizations = proxy.factorizations() - factorizations_before;
+  summary.factor_entries = factor_entries_of(proxy);
   summary.options = options.record();
   return summary;
 }

@@ -150,14 +150,18 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
       if (dir.ok) {
         Stopwatch sw;
         ls = backtracking_line_search(objective, *base, base_f, *base_g, p, dir.initial_step, options.line_search,
-                                      x_new, &g_new);  // g_new is evaluated at the accepted point below
+                                      x_new, &g_new);  // g_new: the gradient at the accepted point
         t.line_search += sw.seconds();
         rec.line_search_evaluations += ls.evaluations;
       }
       if (dir.ok && ls.ok()) {
-        Stopwatch sw;
-        f_new = objective.value_gradient(x_new, g_new);
-        t.gradient += sw.seconds();
+        if (ls.gradient_evaluated) {
+          f_new = ls.value;
+        } else {
+          Stopwatch sw;
+          f_new = objective.value_gradient(x_new, g_new);
+          t.gradient += sw.seconds();
+        }
         finite = std::isfinite(f_new) && g_new.allFinite();
       }
       // Retry from x, with the strategy's history dropped, when the line search failed for a

@@ -80,6 +80,7 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
   const int factorizations_before = op.factorizations();
   auto finish = [&]() {
     book.summary.factorizations = op.factorizations() - factorizations_before;
+    book.summary.factor_entries = op.factor_entries();
     SolverSummary summary = book.finish();
     op.end_solve(summary.iterations);
     return summary;
@@ -154,8 +155,8 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
         (ls.status == LineSearchStatus::kNotDescent ? no_direction : failed) += 1;
         continue;  // skip this subdomain, go on with the sweep (the original takes no further step)
       }
-      double f_new;
-      {
+      double f_new = ls.value;
+      if (!ls.gradient_evaluated) {
         Stopwatch sw;
         f_new = objective.value_gradient(x_new, g_new);
         t.gradient += sw.seconds();

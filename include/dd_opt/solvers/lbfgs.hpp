@@ -227,6 +227,7 @@ SolverSummary solve_lbfgs(const P& objective, Vector& x, Op& op, const LbfgsOpti
       run_descent_loop(objective, x, strategy, options, name.empty() ? "L-BFGS(" + op.name() + ")" : name);
   if constexpr (requires { op.end_solve(summary.iterations); }) op.end_solve(summary.iterations);
   summary.factorizations = op.factorizations() - factorizations_before;
+  summary.factor_entries = factor_entries_of(op);
   summary.options = options.record();
   return summary;
 }

@@ -76,6 +76,7 @@ class NewtonDirection {
   }
   void accepted(const Vector&, const Vector&) {}
   bool restart() { return false; }
+  long long factor_entries() const { return solver_.factor_entries(); }
   int factorizations = 0;
 
  private:
@@ -164,6 +165,7 @@ SolverSummary solve_projected_newton(const P& objective, Vector& x, const Projec
   detail::NewtonDirection<P> strategy(options.linear_solver, options.fallback);
   SolverSummary summary = run_descent_loop(objective, x, strategy, options, std::move(name));
   summary.factorizations = strategy.factorizations;
+  summary.factor_entries = strategy.factor_entries();
   summary.options = options.record();
   return summary;
 }

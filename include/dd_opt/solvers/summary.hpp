@@ -74,6 +74,10 @@ struct SolverSummary {
   int iterations = 0;
   long long line_search_evaluations = 0;
   int factorizations = 0;
+  /// Entries of the factors one direction back-solves with, at the end of the solve (summed over
+  /// subdomains and coordinates; each back-solve reads them in a forward and a backward sweep):
+  /// the memory a direction must stream. 0 when the direction solves with no factor.
+  long long factor_entries = 0;
   int restarts = 0;
   int regularized_iterations = 0;       ///< accepted iterations whose matrix was shifted (fallback chain)
   int gradient_descent_iterations = 0;  ///< accepted iterations along −g (end of the fallback chain)

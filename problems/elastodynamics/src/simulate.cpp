@@ -36,6 +36,9 @@ nlohmann::json to_json(const FrameRecord& r) {
           {"time_s", r.time_s},
           {"termination", r.termination},
           {"line_search_evaluations", r.line_search_evaluations},
+          {"evaluations",
+           {{"value", r.value_evaluations}, {"gradient", r.gradient_evaluations}, {"hessian", r.hessian_evaluations}}},
+          {"factor_entries", r.factor_entries},
           {"time_split_s",
            {{"gradient", r.phases.gradient},
             {"hessian", r.phases.hessian},
@@ -62,6 +65,13 @@ FrameRecord frame_from_json(const nlohmann::json& j) {
   r.time_s = j.at("time_s");
   r.termination = j.value("termination", "");
   r.line_search_evaluations = j.value("line_search_evaluations", 0LL);
+  if (j.contains("evaluations")) {
+    const auto& e = j["evaluations"];
+    r.value_evaluations = e.value("value", 0LL);
+    r.gradient_evaluations = e.value("gradient", 0LL);
+    r.hessian_evaluations = e.value("hessian", 0LL);
+  }
+  r.factor_entries = j.value("factor_entries", 0LL);
   if (j.contains("time_split_s")) {
     const auto& t = j["time_split_s"];
     r.phases.gradient = t.value("gradient", 0.0);
@@ -182,7 +192,9 @@ SimulateResult simulate(Scene scene, const SimulateOptions& options) {
     result.summary = {{"scene", scene.name},
                       {"method", scene.solver.method},
                       {"mesh", {{"nodes", sim->num_nodes()}, {"elements", sim->num_elements()},
-                                {"dimension", sim->dimension()}, {"path", scene.mesh.path}}},
+                                {"dimension", sim->dimension()}, {"path", scene.mesh.path},
+                                {"element_data_bytes", sim->element_data_bytes()},
+                                {"hessian_entries", sim->hessian_entries()}}},
                       {"threads", options.threads},
                       {"frames_requested", scene.time.frames},
                       {"frames_done", result.frames.size()},

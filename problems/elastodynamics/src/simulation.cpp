@@ -119,7 +119,9 @@ class SimulationImpl final : public Simulation {
     stopping.max_iterations = scene_.solver.max_iterations;
     stopping.min_iterations = 1;
     method_->set_stopping(stopping);
+    const EvaluationCounts counts_before = objective_.counts();
     summary_ = method_->solve(x_);
+    const EvaluationCounts& counts = objective_.counts();
     // Velocities and the elastic displacement for WarmStart::kPredictorElastic / kPredictorHalfElastic.
     v_ = (x_ - x_n) / h_;
     dx_elastic_ = x_ - x_tilde;
@@ -132,6 +134,10 @@ class SimulationImpl final : public Simulation {
     rec.target = stopping.gradient_tolerance;
     rec.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rec.line_search_evaluations = summary_.line_search_evaluations;
+    rec.value_evaluations = counts.values - counts_before.values;
+    rec.gradient_evaluations = counts.gradients - counts_before.gradients;
+    rec.hessian_evaluations = counts.hessians - counts_before.hessians;
+    rec.factor_entries = summary_.factor_entries;
     rec.termination = std::string(to_string(summary_.termination));
     rec.phases = summary_.time;
     return rec;
@@ -141,6 +147,8 @@ class SimulationImpl final : public Simulation {
   int dimension() const override { return d; }
   Index num_nodes() const override { return static_cast<Index>(rest_.rows()); }
   Index num_elements() const override { return static_cast<Index>(elements_.rows()); }
+  std::size_t element_data_bytes() const override { return objective_.template term<1>().element_data_bytes(); }
+  long long hessian_entries() const override { return objective_.hessian_pattern().nonZeros(); }
   const std::string& method() const override { return scene_.solver.method; }
   Eigen::MatrixXd positions() const override { return as_matrix(x_, d); }
   const Eigen::MatrixXi& elements() const override { return elements_; }

@@ -38,6 +38,10 @@ struct FrameRecord {
   double target = 0.0;        ///< CN target on ‖∇E‖₂
   double time_s = 0.0;        ///< wall time of the solve (warm start to velocity update)
   long long line_search_evaluations = 0;
+  /// The time-step objective's evaluations during the solve: energy only, energy and gradient,
+  /// energy, gradient and Hessian.
+  long long value_evaluations = 0, gradient_evaluations = 0, hessian_evaluations = 0;
+  long long factor_entries = 0;  ///< SolverSummary::factor_entries of the solve
   std::string termination;
   PhaseTimes phases;
 };
@@ -68,6 +72,11 @@ class Simulation {
   virtual int dimension() const = 0;
   virtual Index num_nodes() const = 0;
   virtual Index num_elements() const = 0;
+  /// Bytes of per-element data an evaluation of the elastic energy reads per element
+  /// (isotropic::SimplexEnergy::element_data_bytes).
+  virtual std::size_t element_data_bytes() const = 0;
+  /// Entries of the lower triangle of the time-step objective's Hessian pattern.
+  virtual long long hessian_entries() const = 0;
   virtual const std::string& method() const = 0;
   /// Current positions, n × d.
   virtual Eigen::MatrixXd positions() const = 0;

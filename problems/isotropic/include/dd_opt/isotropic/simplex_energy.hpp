@@ -212,6 +212,12 @@ class SimplexEnergy {
   double weight(Index e) const { return rest_measure_[e] * scale_; }
   const Mat<d>& rest_edge_inverse(Index e) const { return dm_inverse_[e]; }
   const Model& model(Index e) const { return models_.size() == 1 ? models_[0] : models_[e]; }
+  /// Bytes of the per-element data one evaluation of an element reads: its stencil, D_m⁻¹, its
+  /// rest measure and, when elements have models of their own, its model (the memory an
+  /// evaluation of all elements must stream, besides the positions).
+  std::size_t element_data_bytes() const {
+    return sizeof(Simplex) + sizeof(Mat<d>) + sizeof(double) + (models_.size() > 1 ? sizeof(Model) : 0);
+  }
   /// Whether one model is shared by all elements.
   bool uniform_model() const { return models_.size() == 1; }
 
