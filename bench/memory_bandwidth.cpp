@@ -9,7 +9,10 @@
 #include <barrier>
 #include <chrono>
 #include <cmath>
+#include <new>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <thread>
 #include <vector>
 
@@ -52,44 +55,62 @@ double measure_bandwidth(BandwidthKernel kernel, std::size_t bytes, const Bandwi
   const int T = options.threads;
   const int A = arrays_of(kernel);
   // Elements per array per thread: the working set split over threads and arrays.
-  const Eigen::Index n = 8 * std::max<Eigen::Index>(2, static_cast<Eigen::Index>(bytes / (64u * A * T)));  // whole columns of 8
+  const Eigen::Index n = 8 * std::max<Eigen::Index>(2, static_cast<Eigen::Index>(bytes / (64u * A * T)));  // a multiple of the read kernel's 8
   const double bytes_per_sweep = 8.0 * A * static_cast<double>(n) * T;
 
   std::vector<Slice> slices(T);
   std::barrier sync(T);
+  std::atomic<bool> out_of_memory{false};
   std::atomic<long long> sweeps{1};
+  std::atomic<bool> calibrated{false};
   double best = 0.0;
   auto work = [&](int t) {
     Slice& s = slices[t];
-    s.arrays.assign(A, Eigen::VectorXd());
-    for (auto& a : s.arrays) a.setConstant(n, 1.0);  // first touch by this thread
+    try {
+      s.arrays.assign(A, Eigen::VectorXd());
+      for (auto& a : s.arrays) a.setConstant(n, 1.0);  // first touch by this thread
+    } catch (const std::bad_alloc&) {
+      out_of_memory = true;
+    }
+    sync.arrive_and_wait();
+    if (out_of_memory) return;  // every thread leaves here: none waits at a barrier alone
     using clock = std::chrono::steady_clock;
-    // Round 0 calibrates the number of sweeps per round (one sweep, after a warm-up sweep).
-    for (int round = 0; round <= options.rounds; ++round) {
-      s.sweep(kernel);
+    // One timed round: every thread sweeps `sweeps` times between two barriers.
+    auto round = [&] {
+      s.sweep(kernel);  // warm-up: the slice in the cache that holds it
       sync.arrive_and_wait();
       const auto start = clock::now();
-      const long long reps = round == 0 ? 1 : sweeps.load();
+      const long long reps = sweeps.load();
       for (long long r = 0; r < reps; ++r) s.sweep(kernel);
       sync.arrive_and_wait();
+      return std::pair{std::chrono::duration<double>(clock::now() - start).count(), reps};
+    };
+    // Calibration: double the sweeps until a round takes min_round_s (a sweep of a cache-sized
+    // set is far shorter than the barriers around it).
+    while (!calibrated) {
+      const auto [seconds, reps] = round();
       if (t == 0) {
-        const double seconds = std::chrono::duration<double>(clock::now() - start).count();
-        if (round == 0)
-          sweeps = std::max<long long>(1, static_cast<long long>(std::ceil(options.min_round_s / std::max(seconds, 1e-9))));
+        if (seconds >= options.min_round_s || reps >= (1LL << 40))
+          calibrated = true;
         else
-          best = std::max(best, bytes_per_sweep * static_cast<double>(reps) / seconds / 1e9);
+          sweeps = 2 * reps;
       }
-      sync.arrive_and_wait();  // the calibrated count is visible to every thread
+      sync.arrive_and_wait();  // the decision is visible to every thread
+    }
+    for (int r = 0; r < options.rounds; ++r) {
+      const auto [seconds, reps] = round();
+      if (t == 0) best = std::max(best, bytes_per_sweep * static_cast<double>(reps) / seconds / 1e9);
     }
   };
   std::vector<std::thread> helpers;
   for (int t = 1; t < T; ++t) helpers.emplace_back(work, t);
   work(0);
   for (auto& h : helpers) h.join();
+  if (out_of_memory)
+    throw std::runtime_error("measure_bandwidth: cannot allocate a working set of " + std::to_string(bytes) + " bytes");
   double sink = 0.0;
   for (const auto& s : slices) sink += s.sink;
-  if (!std::isfinite(sink)) return 0.0;  // unreachable: the arrays hold ones
-  return best;
+  return std::isfinite(sink) ? best : 0.0;  // the sums are read, so the read kernel cannot be dropped
 }
 
 }  // namespace dd_opt::bench

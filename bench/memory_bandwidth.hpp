@@ -23,8 +23,10 @@ struct BandwidthProbeOptions {
 };
 
 /// GB/s of `kernel` over a working set of `bytes` bytes (all of its arrays together) on
-/// `options.threads` threads. @throws std::invalid_argument unless bytes > 0, threads ≥ 1,
-/// rounds ≥ 1 and min_round_s ≥ 0.
+/// `options.threads` threads. The sweeps per round are doubled from one until a round takes
+/// `options.min_round_s`, then `options.rounds` rounds are timed.
+/// @throws std::invalid_argument unless bytes > 0, threads ≥ 1, rounds ≥ 1 and min_round_s is
+/// finite and ≥ 0; std::runtime_error when the working set cannot be allocated.
 double measure_bandwidth(BandwidthKernel kernel, std::size_t bytes, const BandwidthProbeOptions& options);
 
 }  // namespace dd_opt::bench

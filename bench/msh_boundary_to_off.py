@@ -10,7 +10,7 @@ from collections import Counter
 
 def read_msh22(path):
     with open(path) as f:
-        lines = iter(f.read().split("\n"))
+        lines = iter(f.read().splitlines())
     points, tets = {}, []
     for line in lines:
         if line == "$MeshFormat":

@@ -26,7 +26,11 @@ struct IterationTraffic {
 
 /// The traffic of the run whose summary.json is `summary`, for a method whose iterations are
 /// L-BFGS ones (its solver options have a `history`); nullopt for others (PN, ADMM) or a run
-/// without iterations. Excludes the Hessian evaluations and factorizations of refreshes.
+/// without iterations. Excludes the Hessian evaluations and factorizations of refreshes. Two
+/// counts read the options rather than the iterations: the model product is counted when they
+/// ask for the quadratic-model step (DOT's default, on operators that all have a lagged
+/// Hessian), and the history as if no restart dropped it (a restart overstates the history
+/// bytes of the iterations after it until the history is full again).
 /// @throws nlohmann::json::exception when a field it needs is missing or mistyped.
 std::optional<IterationTraffic> iteration_traffic(const nlohmann::json& summary);
 

@@ -131,14 +131,8 @@ struct SparseCholesky::Impl {
 
   long long factor_entries() const {
     if (!factorized) return 0;
-    if (cholmod) {
-      const cholmod_factor* L = cholmod->factor();
-      if (L->is_super) return static_cast<long long>(L->xsize);
-      const int* nz = static_cast<const int*>(L->nz);  // a simplicial factor: column counts
-      long long total = 0;
-      for (size_t j = 0; j < L->n; ++j) total += nz[j];
-      return total;
-    }
+    // CholmodSupernodalLLT keeps its factor supernodal: xsize values in dense supernode blocks.
+    if (cholmod) return static_cast<long long>(cholmod->factor()->xsize);
     return static_cast<long long>(ldlt->matrixL().nestedExpression().nonZeros()) + rows;
   }
 

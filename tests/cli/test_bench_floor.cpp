@@ -76,4 +76,8 @@ TEST_CASE("the bandwidth probe measures a finite positive rate and refuses impos
   o.rounds = 0;
   CHECK_THROWS_WITH_AS(measure_bandwidth(BandwidthKernel::kRead, 1024, o), doctest::Contains("rounds"),
                        std::invalid_argument);
+  o.rounds = 1;
+  o.min_round_s = -1.0;
+  CHECK_THROWS_WITH_AS(measure_bandwidth(BandwidthKernel::kRead, 1024, o), doctest::Contains("min_round_s"),
+                       std::invalid_argument);
 }

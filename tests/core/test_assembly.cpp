@@ -192,6 +192,8 @@ TEST_CASE("a line search whose first trial is accepted evaluates the objective o
   q.values = 0;
   q.gradients = 0;
   r = backtracking_line_search(q, x, f0, g, Vector(1e3 * p), 1.0, options, x_new, &g_new);
+  REQUIRE(r.ok());  // accepted at a shorter step
+  CHECK(r.evaluations > 1);
   CHECK(q.gradients == 1);
   CHECK(q.values == r.evaluations - 1);
   CHECK_FALSE(r.gradient_evaluated);

@@ -410,3 +410,35 @@ TEST_CASE("a solve's summary reports the entries of the factors its directions b
   ScaledIdentityInverse identity;
   CHECK(solve_lbfgs(obj, x, identity, options).factor_entries == 0);
 }
+
+TEST_CASE("DOT takes the same steps whether its line search evaluates the first trial with the gradient or not") {
+  SpringNet net(14, 10);
+  auto obj = make_problem(net);
+  LbfgsOptions with = dot_default_options();
+  with.stopping.gradient_tolerance = 1e-9;
+  REQUIRE(with.line_search.gradient_with_first_trial);
+  LbfgsOptions without = with;
+  without.line_search.gradient_with_first_trial = false;
+  Vector x1 = net.rest_positions, x2 = net.rest_positions;
+  auto op1 = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{4});
+  auto op2 = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{4});
+  obj.reset_counts();
+  const SolverSummary s1 = solve_lbfgs(obj, x1, op1, with, "DOT");
+  const EvaluationCounts c1 = obj.counts();
+  obj.reset_counts();
+  const SolverSummary s2 = solve_lbfgs(obj, x2, op2, without, "DOT");
+  const EvaluationCounts c2 = obj.counts();
+  REQUIRE(s1.converged());
+  REQUIRE(s1.iterations == s2.iterations);
+  for (int k = 0; k <= s1.iterations; ++k) {
+    CHECK(s1.records[k].energy == s2.records[k].energy);
+    CHECK(s1.records[k].gradient_norm == s2.records[k].gradient_norm);
+  }
+  CHECK((x1 - x2).norm() == 0.0);
+  // Every first trial comes with its gradient: the energy-only evaluations are the later trials',
+  // and a search whose first trial was rejected still evaluates its accepted point's gradient.
+  int first_rejected = 0;
+  for (int k = 1; k <= s1.iterations; ++k) first_rejected += s1.records[k].line_search_evaluations > 1;
+  CHECK(c1.values == c2.values - s1.iterations);
+  CHECK(c1.gradients == c2.gradients + first_rejected);
+}

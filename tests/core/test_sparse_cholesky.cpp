@@ -204,8 +204,8 @@ TEST_CASE("SparseCholesky: factor_entries counts the factor a solve reads, and 0
     REQUIRE(solver.compute(lower) == LinearSolverStatus::kSuccess);
     if (type == LinearSolverType::kEigenSimplicialLDLT)
       CHECK(solver.factor_entries() == 2 * n - 1);
-    else  // supernodes store dense blocks: at least L's 2n − 1 entries, at most n (n + 1) / 2
-      CHECK((solver.factor_entries() >= 2 * n - 1 && solver.factor_entries() <= n * (n + 1) / 2));
+    else  // supernodes store dense rows × columns blocks: at least L's 2n − 1 entries, at most n²
+      CHECK((solver.factor_entries() >= 2 * n - 1 && solver.factor_entries() <= n * n));
     // A failed factorization leaves none.
     SparseMatrix indefinite = lower;
     indefinite.coeffRef(n / 2, n / 2) = -4.0;

@@ -241,10 +241,11 @@ TEST_CASE("a frame's record counts the objective's evaluations and the factor en
       REQUIRE(r.converged);
       CHECK(r.factor_entries == sim->last_summary().factor_entries);
       CHECK(r.factor_entries > 0);
-      // Every iteration evaluates a gradient at its accepted point, and the line search's
-      // evaluations are each one evaluation of the objective.
+      // Every iteration evaluates a gradient at its accepted point, and each of the line search's
+      // trials is one evaluation; beyond those only the start's gradient.
       CHECK(r.gradient_evaluations >= r.iterations);
       CHECK(r.value_evaluations + r.gradient_evaluations >= r.line_search_evaluations);
+      CHECK(r.value_evaluations + r.gradient_evaluations <= 1 + r.line_search_evaluations + r.iterations);
       if (method == "pn") CHECK(r.hessian_evaluations == r.iterations);  // a Hessian per Newton step
       if (method == "dot") CHECK(r.hessian_evaluations == 1);            // one refresh per step
       if (method == "lbfgs-pd") CHECK(r.hessian_evaluations == 0);       // a constant matrix

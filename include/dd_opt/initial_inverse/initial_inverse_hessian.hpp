@@ -164,7 +164,7 @@ class FixedMatrixInverse {
   const SparseMatrix* model_hessian() const { return nullptr; }
   int factorizations() const { return factorizations_; }
   /// One back-solve per coordinate, each with the whole factor.
-  long long factor_entries() const { return components_ * solver_.factor_entries(); }
+  long long factor_entries() const { return factorized_ ? components_ * solver_.factor_entries() : 0; }
 
  private:
   SparseMatrix matrix_;

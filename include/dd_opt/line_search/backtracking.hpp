@@ -17,7 +17,7 @@
 /// Close to a minimum the decrease predicted along p falls below the rounding error of E itself
 /// and energy comparisons become meaningless. A trial whose energy is within
 /// `roundoff_tolerance · max(1, |E(x)|)` of E(x) is therefore also accepted when its gradient
-/// norm is smaller than at x (an extra gradient evaluation, for at most
+/// norm is smaller than at x (a gradient evaluation unless the trial came with one, for at most
 /// `max_gradient_checks` trials of a search, only in that regime).
 ///
 /// A solver needs the gradient at the accepted point. With `gradient_with_first_trial` (and a
@@ -25,13 +25,14 @@
 /// so that a first trial accepted — the common case of a quasi-Newton direction — costs one
 /// evaluation of the objective instead of an energy and then an energy and gradient; the later
 /// trials of a search evaluate the energy only. `LineSearchResult::gradient_evaluated` says
-/// whether `trial_gradient` holds the accepted point's gradient. The energies compared are the
-/// same numbers either way for an objective whose `value` and `value_gradient` return the same
-/// energy; where `value` computes it another way (e.g. from singular values alone, as the
-/// isotropic energies do) the two may differ by a rounding, and only a comparison that close
-/// can come out otherwise.
+/// whether `trial_gradient` holds the accepted point's gradient, and `accepted_gradient_seconds`
+/// how long that evaluation took (a solver books it as its gradient, not as line search). The
+/// energies compared are the same numbers either way when `value` and `value_gradient` return the
+/// same bits, as dd_opt's assembled objectives do (their isotropic energies compute σ alike on
+/// both paths), so the option then changes no step.
 
 #include "dd_opt/core/option_record.hpp"
+#include "dd_opt/core/timing.hpp"
 #include "dd_opt/objective/objective.hpp"
 
 #include <algorithm>
@@ -47,7 +48,7 @@ struct LineSearchOptions {
   int max_evaluations = 64;              ///< energy trials per line search
   double feasible_step_fraction = 0.9;   ///< fraction of the max feasible step tried first ∈ (0, 1]
   double roundoff_tolerance = 1e-13;     ///< relative energy band treated as rounding noise (0 = off)
-  int max_gradient_checks = 4;           ///< gradient evaluations per search in that band
+  int max_gradient_checks = 4;           ///< trials per search checked by their gradient in that band
   bool gradient_with_first_trial = true;  ///< evaluate the first trial with its gradient (see above)
 
   bool validate(std::string* error) const {
@@ -90,6 +91,7 @@ struct LineSearchResult {
   int evaluations = 0;          ///< energy trials
   bool accepted_by_gradient = false;  ///< accepted in the rounding-noise band on a smaller gradient
   bool gradient_evaluated = false;    ///< `trial_gradient` holds the gradient at the accepted point
+  double accepted_gradient_seconds = 0.0;  ///< time of the evaluation that gave it (0 unless gradient_evaluated)
   double max_feasible_step = std::numeric_limits<double>::infinity();
   std::string message;
   bool ok() const { return status == LineSearchStatus::kSuccess; }
@@ -133,12 +135,15 @@ LineSearchResult backtracking_line_search(const P& objective, const Vector& x, d
   for (int k = 0; k < options.max_evaluations; ++k) {
     x_new = x + alpha * p;
     const bool with_gradient = k == 0 && options.gradient_with_first_trial && trial_gradient;
+    const Stopwatch evaluation;
     const double f = with_gradient ? objective.value_gradient(x_new, *trial_gradient) : objective.value(x_new);
+    const double evaluation_seconds = evaluation.seconds();
     ++result.evaluations;
     if (std::isfinite(f) && f < f0 + options.armijo * alpha * slope) {
       result.step = alpha;
       result.value = f;
       result.gradient_evaluated = with_gradient;
+      if (with_gradient) result.accepted_gradient_seconds = evaluation_seconds;
       return result;
     }
     if (gradient_checks < options.max_gradient_checks && std::isfinite(f) && std::abs(f - f0) <= noise) {
@@ -147,12 +152,15 @@ LineSearchResult backtracking_line_search(const P& objective, const Vector& x, d
       Vector& g_trial = trial_gradient ? *trial_gradient : local;
       // The energy that comes with the gradient is the one a solver goes on with: `value` may
       // compute it another way (e.g. from singular values alone), a rounding apart.
+      const Stopwatch check;
       const double fg = with_gradient ? f : objective.value_gradient(x_new, g_trial);
+      const double check_seconds = with_gradient ? evaluation_seconds : check.seconds();
       if (g_trial.squaredNorm() < g0_norm_sq) {
         result.step = alpha;
         result.value = trial_gradient ? fg : f;
         result.accepted_by_gradient = true;
         result.gradient_evaluated = trial_gradient != nullptr;
+        if (trial_gradient) result.accepted_gradient_seconds = check_seconds;
         return result;
       }
     }

@@ -6,8 +6,9 @@
 /// Conventions shared by every solver:
 /// - `x`, gradients and directions are vectors of `num_dofs()` values;
 /// - `value` may be `+inf` (or NaN) at an infeasible point: line searches reject such trials;
-/// - `value_gradient` and `value_gradient_hessian` return the energy `value` returns (up to
-///   rounding), `+inf` included: a line search may evaluate a trial with either;
+/// - `value_gradient` and `value_gradient_hessian` return the energy `value` returns at the same
+///   point, `+inf` included: a line search may evaluate a trial with either (the same bits make
+///   the choice change no step);
 /// - gradients are *projected*: entries of fixed DOFs are zero, so every direction a solver
 ///   builds leaves fixed DOFs where they are;
 /// - Hessians are symmetric positive semi-definite approximations, stored as the **lower

@@ -151,7 +151,9 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
         Stopwatch sw;
         ls = backtracking_line_search(objective, *base, base_f, *base_g, p, dir.initial_step, options.line_search,
                                       x_new, &g_new);  // g_new: the gradient at the accepted point
-        t.line_search += sw.seconds();
+        // The evaluation that gave the accepted point's gradient is the iteration's gradient.
+        t.line_search += sw.seconds() - ls.accepted_gradient_seconds;
+        t.gradient += ls.accepted_gradient_seconds;
         rec.line_search_evaluations += ls.evaluations;
       }
       if (dir.ok && ls.ok()) {

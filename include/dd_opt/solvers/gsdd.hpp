@@ -145,7 +145,8 @@ SolverSummary solve_gsdd(const P& objective, Vector& x, DecomposedInverse<P, Bac
       if (gp < 0.0) {
         Stopwatch sw;
         ls = backtracking_line_search(objective, x, f, g, p, 1.0, options.line_search, x_new, &g_new);
-        t.line_search += sw.seconds();
+        t.line_search += sw.seconds() - ls.accepted_gradient_seconds;
+        t.gradient += ls.accepted_gradient_seconds;
         rec.line_search_evaluations += ls.evaluations;
       } else {
         ls.status = LineSearchStatus::kNotDescent;  // gᵢ = 0: nothing to do on this subdomain

@@ -28,23 +28,26 @@ void load_scene_mesh(const Scene& scene, Eigen::MatrixXd& rest, Eigen::MatrixXi&
 }
 
 nlohmann::json to_json(const FrameRecord& r) {
-  return {{"frame", r.frame},
-          {"iterations", r.iterations},
-          {"converged", r.converged},
-          {"grad_norm", r.grad_norm},
-          {"target", r.target},
-          {"time_s", r.time_s},
-          {"termination", r.termination},
-          {"line_search_evaluations", r.line_search_evaluations},
-          {"evaluations",
-           {{"value", r.value_evaluations}, {"gradient", r.gradient_evaluations}, {"hessian", r.hessian_evaluations}}},
-          {"factor_entries", r.factor_entries},
-          {"time_split_s",
-           {{"gradient", r.phases.gradient},
-            {"hessian", r.phases.hessian},
-            {"factorization", r.phases.factorization},
-            {"direction", r.phases.direction},
-            {"line_search", r.phases.line_search}}}};
+  nlohmann::json j{{"frame", r.frame},
+                   {"iterations", r.iterations},
+                   {"converged", r.converged},
+                   {"grad_norm", r.grad_norm},
+                   {"target", r.target},
+                   {"time_s", r.time_s},
+                   {"termination", r.termination},
+                   {"line_search_evaluations", r.line_search_evaluations},
+                   {"time_split_s",
+                    {{"gradient", r.phases.gradient},
+                     {"hessian", r.phases.hessian},
+                     {"factorization", r.phases.factorization},
+                     {"direction", r.phases.direction},
+                     {"line_search", r.phases.line_search}}}};
+  // Counts a resumed frame's old summary.json did not hold stay absent, not zero.
+  if (r.value_evaluations >= 0 && r.gradient_evaluations >= 0 && r.hessian_evaluations >= 0)
+    j["evaluations"] = {
+        {"value", r.value_evaluations}, {"gradient", r.gradient_evaluations}, {"hessian", r.hessian_evaluations}};
+  if (r.factor_entries >= 0) j["factor_entries"] = r.factor_entries;
+  return j;
 }
 
 namespace {
@@ -65,13 +68,12 @@ FrameRecord frame_from_json(const nlohmann::json& j) {
   r.time_s = j.at("time_s");
   r.termination = j.value("termination", "");
   r.line_search_evaluations = j.value("line_search_evaluations", 0LL);
-  if (j.contains("evaluations")) {
-    const auto& e = j["evaluations"];
-    r.value_evaluations = e.value("value", 0LL);
-    r.gradient_evaluations = e.value("gradient", 0LL);
-    r.hessian_evaluations = e.value("hessian", 0LL);
-  }
-  r.factor_entries = j.value("factor_entries", 0LL);
+  const nlohmann::json none = nlohmann::json::object();
+  const nlohmann::json& e = j.contains("evaluations") ? j["evaluations"] : none;
+  r.value_evaluations = e.value("value", -1LL);
+  r.gradient_evaluations = e.value("gradient", -1LL);
+  r.hessian_evaluations = e.value("hessian", -1LL);
+  r.factor_entries = j.value("factor_entries", -1LL);
   if (j.contains("time_split_s")) {
     const auto& t = j["time_split_s"];
     r.phases.gradient = t.value("gradient", 0.0);

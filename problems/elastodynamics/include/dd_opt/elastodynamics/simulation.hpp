@@ -39,9 +39,10 @@ struct FrameRecord {
   double time_s = 0.0;        ///< wall time of the solve (warm start to velocity update)
   long long line_search_evaluations = 0;
   /// The time-step objective's evaluations during the solve: energy only, energy and gradient,
-  /// energy, gradient and Hessian.
+  /// energy, gradient and Hessian; −1 when unknown (a frame read back from a summary.json
+  /// written without them).
   long long value_evaluations = 0, gradient_evaluations = 0, hessian_evaluations = 0;
-  long long factor_entries = 0;  ///< SolverSummary::factor_entries of the solve
+  long long factor_entries = 0;  ///< SolverSummary::factor_entries of the solve; −1 when unknown
   std::string termination;
   PhaseTimes phases;
 };
