@@ -126,7 +126,8 @@ class LbfgsDirection {
     schedule_.advance();
     const double sy = backend().dot(s, y);
     op_.update(s, y);
-    if (options_.history == 0 || !(sy > 0.0 && sy > options_.curvature_threshold * backend().dot(y, y))) return;
+    // No slot (history 0), or a pair without curvature: nothing enters the history.
+    if (ring_.empty() || !(sy > 0.0 && sy > options_.curvature_threshold * backend().dot(y, y))) return;
     // A ring of `history` pairs: a full history's oldest pair takes the new one.
     std::size_t slot;
     if (count_ < ring_.size()) {
