@@ -3,12 +3,12 @@
 # CHOLMOD or METIS header (an installed static library still lists them as link-only
 # dependencies).
 
-# dd_opt::linear: SparseCholesky (CHOLMOD supernodal LLᵀ, Eigen SimplicialLDLT), the BLAS
+# dd_opt::linear: SparseCholesky (CHOLMOD supernodal LLᵀ, Eigen SimplicialLDLT), PCG (Eigen), the BLAS
 # thread-count guard (dlsym) and extreme eigenvalues (Spectra's Lanczos). Spectra is header-only,
 # so once compiled nothing of it is left to link: BUILD_INTERFACE keeps it out of the installed
 # package's dependencies.
 dd_opt_add_library(linear
-  SOURCES linear/sparse_cholesky.cpp linear/blas_threads.cpp linear/eigenvalues.cpp
+  SOURCES linear/sparse_cholesky.cpp linear/blas_threads.cpp linear/eigenvalues.cpp linear/krylov.cpp
   LINK dd_opt_core
   PRIVATE_LINK CHOLMOD::CHOLMOD ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:Spectra::Spectra>)
 

@@ -1,9 +1,11 @@
 #pragma once
 // Subcommands of the dd_opt tool.
+#include "dd_opt/linear/krylov.hpp"
 #include "dd_opt/solvers/bcqn_settings.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -39,5 +41,40 @@ inline bool parse_bcqn_cure(const std::string& value) {
 inline BcqnBlend parse_bcqn_blend(const std::string& value) {
   if (auto b = bcqn_blend_from_string(value)) return *b;
   throw std::invalid_argument("--bcqn-blend must be adaptive, lbfgs or sobolev, got \"" + value + "\"");
+}
+
+/// PCG on DOT's decomposed operator (dot's Krylov acceleration, nks's Newton solves), on the
+/// distortion commands: any of the three flags given sets the Krylov options, from
+/// `KrylovOptions{}` for the others; none leaves them unset (the method's default).
+struct KrylovArgs {
+  std::optional<int> iterations;
+  std::optional<double> tolerance;
+  std::optional<std::string> forcing;
+};
+inline void add_krylov_options(CLI::App& cmd, KrylovArgs& args) {
+  const KrylovOptions d;
+  cmd.add_option("--krylov-iterations", args.iterations,
+                 "dot / nks: PCG on the decomposed operator, at most N steps per solve (default " +
+                     std::to_string(d.max_iterations) + "; for dot, any --krylov-* flag turns the acceleration on)")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--krylov-tolerance", args.tolerance,
+                 "dot / nks: relative residual of each PCG solve (nks: the largest forcing term; default " +
+                     CLI::detail::to_string(d.relative_tolerance) + ")");
+  cmd.add_option("--krylov-forcing", args.forcing,
+                 "nks: forcing terms, eisenstat-walker (default) or fixed (--krylov-tolerance every iteration)");
+}
+inline std::optional<KrylovOptions> krylov_options(const KrylovArgs& args) {
+  if (!args.iterations && !args.tolerance && !args.forcing) return std::nullopt;
+  KrylovOptions k;
+  if (args.iterations) k.max_iterations = *args.iterations;
+  if (args.tolerance) k.relative_tolerance = *args.tolerance;
+  if (args.forcing) {
+    if (*args.forcing != "eisenstat-walker" && *args.forcing != "fixed")
+      throw std::invalid_argument("--krylov-forcing must be eisenstat-walker or fixed, got \"" + *args.forcing + "\"");
+    k.eisenstat_walker = *args.forcing == "eisenstat-walker";
+  }
+  std::string error;
+  if (!k.validate(&error)) throw std::invalid_argument("--krylov-iterations / --krylov-tolerance: " + error);
+  return k;
 }
 }  // namespace dd_opt::cli

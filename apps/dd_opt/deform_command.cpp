@@ -5,6 +5,7 @@
 #include "dd_opt/mesh/mesh.hpp"
 #include "dd_opt/mesh/obj.hpp"
 #include "dd_opt/mesh/vtu.hpp"
+#include "dd_opt/solvers/summary_json.hpp"
 
 #ifdef DD_OPT_HAVE_RENDER
 #include "dd_opt/render/render.hpp"
@@ -51,6 +52,8 @@ struct DeformArgs {
   int max_penalty_stages = DeformOptions{}.max_penalty_stages;
   std::string bcqn_cure = "on";
   std::string bcqn_blend = "adaptive";
+  std::string coarse = "none";
+  KrylovArgs krylov;
   bool quiet = false;
   bool no_picture = false;
 };
@@ -133,6 +136,13 @@ int run_deform(const DeformArgs& a) {
   options.mu = a.mu;
   options.bcqn_cure = parse_bcqn_cure(a.bcqn_cure);
   options.bcqn_blend = parse_bcqn_blend(a.bcqn_blend);
+  if (a.coarse == "rigid")
+    options.coarse_space = MotionSpace::kRigid;
+  else if (a.coarse == "affine")
+    options.coarse_space = MotionSpace::kAffine;
+  else if (a.coarse != "none")
+    throw DeformError("--coarse must be none, rigid or affine, got \"" + a.coarse + "\"");
+  options.krylov = krylov_options(a.krylov);
   options.lambda = a.lambda;
   {
     const auto names = deform::method_names();
@@ -188,6 +198,8 @@ int run_deform(const DeformArgs& a) {
                                           : nlohmann::json{{"script", a.script}, {"rules", a.rules}};
   summary["tolerance"] = a.tolerance;
   summary["subdomains"] = a.subdomains;
+  summary["coarse"] = a.coarse;
+  summary["krylov"] = options.krylov ? dd_opt::to_json(options.krylov->record()) : nlohmann::json();
   summary["threads"] = a.threads;
   {
     std::ofstream f(out / "summary.json");
@@ -247,10 +259,14 @@ void add_deform_command(CLI::App& app) {
       ->default_val(DeformOptions{}.max_penalty_stages);
   cmd->add_option("--max-iterations", args.max_iterations, "iteration cap per solve")->check(CLI::PositiveNumber);
   cmd->add_option("--threads", args.threads, "worker threads (default: all cores)")->check(CLI::PositiveNumber);
-  cmd->add_option("--subdomains", args.subdomains, "subdomains of dot, lbfgs-jh, gsdd")->check(CLI::PositiveNumber);
+  cmd->add_option("--subdomains", args.subdomains, "subdomains of dot, lbfgs-jh, gsdd, nks")->check(CLI::PositiveNumber);
   cmd->add_option("--mu", args.mu, "neo-Hookean mu")->default_val(1.0);
   cmd->add_option("--lambda", args.lambda, "neo-Hookean lambda")->default_val(1.0);
   add_bcqn_options(*cmd, args.bcqn_cure, args.bcqn_blend);
+  cmd->add_option("--coarse", args.coarse,
+                  "dot / nks: coarse level of the decomposed operator, the subdomains' rigid or affine motions, or "
+                  "none (default)");
+  add_krylov_options(*cmd, args.krylov);
   cmd->add_flag("--quiet", args.quiet, "no progress output");
   cmd->add_flag("--no-picture", args.no_picture, "do not render deform.png");
   cmd->final_callback([] {

@@ -48,6 +48,8 @@ struct SimulateArgs {
   int subdomains = 0;
   std::optional<int> refresh_period;
   std::optional<double> refresh_growth;
+  std::optional<int> krylov_iterations;
+  std::optional<double> krylov_tolerance;
 };
 
 fs::path default_mesh_dir() {
@@ -147,6 +149,8 @@ int run_simulate(const SimulateArgs& a) {
   }
   if (a.refresh_period) scene.solver.refresh_period = a.refresh_period;
   if (a.refresh_growth) scene.solver.refresh_iteration_growth = a.refresh_growth;
+  if (a.krylov_iterations) scene.solver.krylov_iterations = a.krylov_iterations;
+  if (a.krylov_tolerance) scene.solver.krylov_tolerance = a.krylov_tolerance;
   SimulateOptions options;
   if (!a.out.empty()) options.out_dir = a.out;
   if (a.frames > 0) options.frames = a.frames;
@@ -234,6 +238,13 @@ void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
   cmd->add_flag("--no-pictures", a.no_pictures, "do not render first.png / last.png / animation.gif");
   cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot, gsdd, lbfgs-jh, admm-dd (overrides the scene)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--krylov-iterations", a.krylov_iterations,
+                  "dot: Krylov acceleration, at most N PCG steps per direction on the lagged Hessian, preconditioned "
+                  "by the subdomain solves (overrides the scene; either --krylov-* flag turns it on)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--krylov-tolerance", a.krylov_tolerance,
+                  "dot: relative residual of each PCG solve (default " +
+                      CLI::detail::to_string(KrylovOptions{}.relative_tolerance) + "; overrides the scene)");
   cmd->add_option("--refresh-period", a.refresh_period,
                   "dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd: refactorize the lagged Hessian after this many time steps "
                   "on the same factors (1: every step; 0: no limit; overrides the scene)")

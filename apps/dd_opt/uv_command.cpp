@@ -43,6 +43,7 @@ struct UvArgs {
   std::string merge = "symmetric";
   std::string bcqn_cure = "on";
   std::string bcqn_blend = "adaptive";
+  KrylovArgs krylov;
   bool quiet = false;
   bool no_pictures = false;
   bool no_records = false;
@@ -70,6 +71,7 @@ int run_uv(const UvArgs& a) {
   o.symmetric_merge = a.merge == "symmetric";
   o.bcqn_cure = parse_bcqn_cure(a.bcqn_cure);
   o.bcqn_blend = parse_bcqn_blend(a.bcqn_blend);
+  o.krylov = krylov_options(a.krylov);
   if (a.init == "uniform" || a.init == "tutte")
     o.initial = uv::InitialWeights::kUniform;
   else if (a.init != "cotan")
@@ -159,7 +161,7 @@ void add_uv_command(CLI::App& app) {
   cmd->add_option("--summary", args.summary, "summary JSON path (default: summary.json next to the output OBJ)");
   cmd->add_option("--threads", args.threads, "worker threads (default: all cores)")->check(CLI::PositiveNumber);
   cmd->add_option("--subdomains", args.subdomains,
-                  "subdomains for dot / lbfgs-jh / gsdd (default: one per " + std::to_string(uv::kVerticesPerSubdomain) +
+                  "subdomains for dot / lbfgs-jh / gsdd / nks (default: one per " + std::to_string(uv::kVerticesPerSubdomain) +
                       " vertices)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--overlap", args.overlap,
@@ -182,6 +184,7 @@ void add_uv_command(CLI::App& app) {
   cmd->add_option("--merge", args.merge,
                   "dot / lbfgs-jh / gsdd: merge of overlapping subdomain solutions, symmetric (default) or average");
   add_bcqn_options(*cmd, args.bcqn_cure, args.bcqn_blend);
+  add_krylov_options(*cmd, args.krylov);
   cmd->add_flag("--quiet", args.quiet, "no progress output on stderr");
   cmd->add_flag("--no-pictures", args.no_pictures, "do not render OUT_layout.png / OUT_checker.png");
   cmd->add_flag("--no-records", args.no_records, "leave the per-iteration records out of summary.json");

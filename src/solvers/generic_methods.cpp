@@ -92,6 +92,21 @@ class GsddMethod final : public Method<P> {
   GsddOptions options_;
 };
 
+class NewtonKrylovMethod final : public Method<P> {
+ public:
+  NewtonKrylovMethod(const P& objective, DecomposedInverse<P> op, NewtonKrylovOptions options)
+      : objective_(objective), op_(std::move(op)), options_(std::move(options)) {}
+  std::string name() const override { return "nks"; }
+  SolverSummary solve(Vector& x) override { return solve_newton_krylov(objective_, x, op_, options_, "NKS"); }
+  void set_stopping(const StoppingCriteria& stopping) override { options_.stopping = stopping; }
+  const Decomposition* decomposition() const override { return &op_.decomposition(); }
+
+ private:
+  const P& objective_;
+  DecomposedInverse<P> op_;
+  NewtonKrylovOptions options_;
+};
+
 class AqpMethod final : public Method<P> {
  public:
   AqpMethod(const P& objective, FixedMatrixInverse proxy, AqpOptions options)
@@ -145,13 +160,13 @@ MethodRegistry<AnyObjective> generic_methods(int dofs_per_node) {
     return std::make_unique<LbfgsMethod<ScaledIdentityInverse>>("lbfgs", *c.objective,
                                                                             ScaledIdentityInverse{}, c.options);
   }, {}, join(initial_step, {"options.in_solve_refresh", "linear_solver", "fallback", "refresh", "overlap_layers",
-                             "coarse_basis", "condition_estimate", "bcqn"}));
+                             "coarse_basis", "condition_estimate", "bcqn", "krylov"}));
   r.add("lbfgs-h", "L-BFGS whose initial inverse Hessian is the lagged Hessian, factorized once per solve",
         [](const MethodContext<P>& c) {
           return std::make_unique<LbfgsMethod<LaggedHessianInverse<P>>>(
               "lbfgs-h", *c.objective, LaggedHessianInverse<P>(c.refresh, c.linear_solver, c.fallback), c.options);
         },
-        {}, {"overlap_layers", "coarse_basis", "condition_estimate", "bcqn"});
+        {}, {"overlap_layers", "coarse_basis", "condition_estimate", "bcqn", "krylov"});
   r.add("lbfgs-pd", "L-BFGS whose initial inverse Hessian is a constant matrix (Liu et al. 2017: M + h^2 L)",
         [](const MethodContext<P>& c) {
           if (!c.constant_matrix) throw std::invalid_argument("method \"lbfgs-pd\" needs the problem's constant matrix");
@@ -160,7 +175,7 @@ MethodRegistry<AnyObjective> generic_methods(int dofs_per_node) {
               FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver), c.options);
         },
         {}, join(initial_step, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis",
-                                "condition_estimate", "bcqn"}));
+                                "condition_estimate", "bcqn", "krylov"}));
   r.add("aqp",
         "AQP (Kovalsky et al. 2016): gradient descent preconditioned by the constant matrix, with momentum",
         [](const MethodContext<P>& c) {
@@ -172,7 +187,7 @@ MethodRegistry<AnyObjective> generic_methods(int dofs_per_node) {
               *c.objective, FixedMatrixInverse(*c.constant_matrix, c.constant_matrix_components, c.linear_solver),
               std::move(o));
         },
-        {}, join(not_lbfgs, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis", "bcqn"}));
+        {}, join(not_lbfgs, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis", "bcqn", "krylov"}));
   r.add("lbfgs-hi",
         "L-BFGS whose initial inverse Hessian is an incomplete Cholesky factor of the lagged Hessian, "
         "refactorized once per solve",
@@ -180,21 +195,24 @@ MethodRegistry<AnyObjective> generic_methods(int dofs_per_node) {
           return std::make_unique<LbfgsMethod<IncompleteCholeskyInverse<P>>>(
               "lbfgs-hi", *c.objective, IncompleteCholeskyInverse<P>(c.refresh), c.options);
         },
-        {}, {"linear_solver", "fallback", "overlap_layers", "coarse_basis", "condition_estimate", "bcqn"});
+        {}, {"linear_solver", "fallback", "overlap_layers", "coarse_basis", "condition_estimate", "bcqn", "krylov"});
   // overlap_layers: refused by detail::decompose with its own message (non-overlapping layout).
   r.add("lbfgs-jh", "L-BFGS with a block-Jacobi lagged Hessian on a METIS node partition",
         [](const MethodContext<P>& c) {
           Decomposition d = detail::decompose(c, "lbfgs-jh", DecompositionLayout::kNonOverlapping);
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
+          DecomposedInverseOptions dopt{c.refresh, c.merge.value_or(MergeWeighting::kAverage), c.linear_solver, {},
+                                        c.fallback, std::nullopt};
           return std::make_unique<LbfgsMethod<DecomposedInverse<P>>>(
               "lbfgs-jh", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
         },
-        {}, {"coarse_basis", "condition_estimate", "bcqn"});
+        {}, {"coarse_basis", "condition_estimate", "bcqn", "krylov"});
   // DOT's defaults are dot_default_options(); the caller's options are used as given.
   r.add("dot", "DOT: L-BFGS with an overlapping domain-decomposed lagged Hessian (METIS dual-graph partition)",
         [](const MethodContext<P>& c) {
           Decomposition d = detail::decompose(c, "dot", DecompositionLayout::kOverlapping);
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, c.coarse_basis, c.fallback};
+          const MergeWeighting merge =
+              c.merge.value_or(c.krylov ? MergeWeighting::kSymmetric : MergeWeighting::kAverage);
+          DecomposedInverseOptions dopt{c.refresh, merge, c.linear_solver, c.coarse_basis, c.fallback, c.krylov};
           return std::make_unique<LbfgsMethod<DecomposedInverse<P>>>(
               "dot", *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), c.options);
         },
@@ -207,11 +225,12 @@ MethodRegistry<AnyObjective> generic_methods(int dofs_per_node) {
           GsddOptions o;
           static_cast<SolverOptions&>(o) = c.options;
           o.in_solve_refresh = c.options.in_solve_refresh;
-          DecomposedInverseOptions dopt{c.refresh, c.merge, c.linear_solver, {}, c.fallback};
+          DecomposedInverseOptions dopt{c.refresh, c.merge.value_or(MergeWeighting::kAverage), c.linear_solver, {},
+                                        c.fallback, std::nullopt};
           return std::make_unique<GsddMethod>(
               *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));
         },
-        {}, join(not_lbfgs, {"coarse_basis", "condition_estimate", "bcqn"}));
+        {}, join(not_lbfgs, {"coarse_basis", "condition_estimate", "bcqn", "krylov"}));
   r.add("bcqn",
         "BCQN (Zhu et al. 2018): L-BFGS on the constant matrix with secant pairs blended toward it and "
         "barrier-cured directions",
@@ -228,7 +247,25 @@ MethodRegistry<AnyObjective> generic_methods(int dofs_per_node) {
         },
         bcqn_default_options(dofs_per_node),
         join(initial_step, {"options.in_solve_refresh", "fallback", "refresh", "overlap_layers", "coarse_basis",
-                            "condition_estimate"}));
+                            "condition_estimate", "krylov"}));
+  r.add("nks",
+        "Newton-Krylov-Schwarz: projected Newton whose linear solves are PCG preconditioned by DOT's "
+        "decomposed operator (subdomains and coarse level refactorized every iteration)",
+        [](const MethodContext<P>& c) {
+          Decomposition d = detail::decompose(c, "nks", DecompositionLayout::kOverlapping);
+          NewtonKrylovOptions o;
+          static_cast<SolverOptions&>(o) = c.options;
+          if (c.krylov) o.krylov = *c.krylov;
+          std::string error;
+          if (!o.validate(&error)) throw std::invalid_argument("method \"nks\": " + error);
+          // The operator's own schedule does not apply (NKS refreshes it every iteration); its
+          // Krylov options make its constructor refuse the average merge.
+          DecomposedInverseOptions dopt{HessianRefresh::kManual, c.merge.value_or(MergeWeighting::kSymmetric),
+                                        c.linear_solver, c.coarse_basis, c.fallback, o.krylov};
+          return std::make_unique<NewtonKrylovMethod>(
+              *c.objective, DecomposedInverse<P>(*c.objective, std::move(d), dopt), std::move(o));
+        },
+        {}, join(not_lbfgs, {"options.in_solve_refresh", "refresh", "condition_estimate", "bcqn"}));
   return r;
 }
 

@@ -51,6 +51,7 @@ nlohmann::json to_json(const IterationRecord& r) {
           {"restarted", r.restarted},
           {"hessian_shift", r.hessian_shift},
           {"gradient_descent", r.gradient_descent},
+          {"krylov_iterations", r.krylov_iterations},
           {"time_s", to_json(r.time)}};
 }
 
@@ -71,6 +72,7 @@ nlohmann::json to_json(const SolverSummary& s, bool with_records) {
                    {"restarts", s.restarts},
                    {"regularized_iterations", s.regularized_iterations},
                    {"gradient_descent_iterations", s.gradient_descent_iterations},
+                   {"krylov_iterations", s.krylov_iterations},
                    {"time_s", to_json(s.time)},
                    {"options", s.options.empty() ? nlohmann::json() : to_json(s.options)}};
   if (with_records) {

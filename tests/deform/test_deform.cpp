@@ -425,6 +425,56 @@ TEST_CASE("gecko with its 60 constraints: DOT, PN and BCQN converge with no flip
   CHECK(std::abs(energies[1] - energies[2]) <= kGeckoAgreement * energies[2]);
 }
 
+TEST_CASE("Newton-Krylov-Schwarz: the gecko and the twisted bar at PN's minimum, in PN's iterations within 20 %, no flip") {
+  const auto gecko = dd_opt::mesh::read_planar_obj(kData + "/gecko.obj");
+  Eigen::MatrixXd bar;
+  Eigen::MatrixXi bar_tets;
+  box_tet_mesh(12, 3, 3, 1.0 / 3, bar, bar_tets);
+  struct Scene {
+    const char* name;
+    const Eigen::MatrixXd& rest;
+    const Eigen::MatrixXi& elements;
+    Handles handles;
+  };
+  const Scene scenes[] = {
+      {"gecko", gecko.vertices, gecko.elements,
+       read_handles(kData + "/gecko_constraints.txt", gecko.vertices.rows(), 2)},
+      {"bar twist 180", bar, bar_tets, handles_from_rules(bar, script_rules("twist", 180.0, 0.02, 3, bar))}};
+  for (const Scene& scene : scenes) {
+    CAPTURE(scene.name);
+    Index iterates = 0;
+    DeformOptions pn = checked_options("pn", &iterates);
+    const DeformResult reference = deform(scene.rest, scene.elements, scene.handles, pn);
+    REQUIRE(reference.converged);
+    for (const bool coarse : {false, true}) {
+      CAPTURE(coarse);
+      DeformOptions o = checked_options("nks", &iterates);
+      o.subdomains = 8;
+      if (coarse) o.coarse_space = dd_opt::MotionSpace::kRigid;
+      const DeformResult r = deform(scene.rest, scene.elements, scene.handles, o);
+      INFO(r.to_json().dump(1));
+      long long pcg = 0;
+      for (const auto& s : r.solves) pcg += s.krylov_iterations;
+      MESSAGE(std::string(scene.name) << ": nks, 8 subdomains" << std::string(coarse ? ", rigid coarse level: " : ": ") << r.iterations
+                         << " iterations, " << pcg << " PCG steps; PN " << reference.iterations);
+      CHECK(r.converged);
+      CHECK(r.flipped == 0);
+      CHECK(r.max_flipped == 0);
+      CHECK(pcg > r.iterations);
+      CHECK(r.iterations <= reference.iterations * 6 / 5 + 1);
+      CHECK(r.iterations >= reference.iterations * 4 / 5 - 1);
+      CHECK(std::abs(r.energy - reference.energy) <= 1e-6 * reference.energy);
+    }
+  }
+  // Krylov options are refused for a method without PCG.
+  DeformOptions refused;
+  refused.method = "pn";
+  refused.krylov = dd_opt::KrylovOptions{};
+  CHECK_THROWS_WITH(deform(gecko.vertices, gecko.elements,
+                           read_handles(kData + "/gecko_constraints.txt", gecko.vertices.rows(), 2), refused),
+                    doctest::Contains("krylov"));
+}
+
 TEST_CASE("3D: box tet mesh is conforming and positively oriented") {
   Eigen::MatrixXd V;
   Eigen::MatrixXi T;

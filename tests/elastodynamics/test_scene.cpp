@@ -509,6 +509,37 @@ TEST_CASE("a scene's refresh schedule: DOT's default, the others' every step, th
   CHECK(!to_json(Scene{}).at("solver").contains("refresh_period"));  // unset fields are not written
 }
 
+TEST_CASE("a scene's Krylov acceleration: dot only, validated, written only when set, read back") {
+  Scene s;
+  s.mesh.path = "a.msh";
+  CHECK(!s.solver.krylov());
+  CHECK(!to_json(s).at("solver").contains("krylov_tolerance"));
+  s.solver.krylov_tolerance = 1e-4;
+  REQUIRE(s.solver.krylov());
+  CHECK(s.solver.krylov()->relative_tolerance == 1e-4);
+  CHECK(s.solver.krylov()->max_iterations == dd_opt::KrylovOptions{}.max_iterations);
+  s.solver.krylov_iterations = 30;
+  CHECK(s.solver.krylov()->max_iterations == 30);
+  CHECK(s.validation_errors().empty());
+  CHECK(scene_from_json(to_json(s)) == s);
+  const Scene j = scene_from_json_text(R"({"mesh": {"path": "a.msh"}, "solver": {"krylov_iterations": 7}})");
+  REQUIRE(j.solver.krylov());
+  CHECK(j.solver.krylov()->max_iterations == 7);
+  auto first_error = [](const Scene& u) {
+    const auto e = u.validation_errors();
+    return e.empty() ? std::string("<valid>") : e.front();
+  };
+  Scene t = s;
+  t.solver.krylov_tolerance = 1.0;
+  CHECK(contains(first_error(t), "/solver/krylov_tolerance must be in (0, 1), got 1"));
+  t = s;
+  t.solver.krylov_iterations = 0;
+  CHECK(contains(first_error(t), "/solver/krylov_iterations must be >= 1, got 0"));
+  t = s;
+  t.solver.method = "lbfgs-h";
+  CHECK(contains(first_error(t), "/solver: method \"lbfgs-h\" runs no PCG on a decomposed operator"));
+}
+
 TEST_CASE("JSON: unknown keys and type errors are named by JSON pointer") {
   auto err = [](const std::string& text) { return scene_error_of([&] { scene_from_json_text(text, "scene.json"); }); };
   const std::string base = R"("mesh": {"path": "a.msh"})";
@@ -702,7 +733,7 @@ TEST_CASE("the scene's method list is the elastodynamics registry's") {
   std::set<std::string> dd;
   for (const MethodInfo& m : methods())
     if (m.uses_subdomains) dd.insert(std::string(m.name));
-  CHECK(dd == std::set<std::string>{"dot", "gsdd", "lbfgs-jh", "admm-dd"});
+  CHECK(dd == std::set<std::string>{"dot", "gsdd", "lbfgs-jh", "admm-dd", "nks"});
   for (const MethodInfo& m : methods()) CHECK(method_uses_subdomains(m.name) == m.uses_subdomains);
   CHECK(!method_uses_subdomains("newton"));
   // Which refresh a lagged Hessian: the registry's methods that use the refresh schedule.

@@ -254,3 +254,37 @@ TEST_CASE("a frame's record counts the objective's evaluations and the factor en
     CHECK(sim->element_data_bytes() == 3 * sizeof(dd_opt::Index) + 4 * sizeof(double) + sizeof(double));
   }
 }
+
+TEST_CASE("DOT's Krylov acceleration: twelve subdomains take one subdomain's iterations per frame, not one level's, PCG steps recorded") {
+  // Iterations per frame over 3 frames of the hanging grid: plain DOT with 1 and 12 subdomains,
+  // and with 12 and Krylov acceleration.
+  auto run = [](int parts, bool krylov, long long* pcg) {
+    Scene s = test_support::grid_scene("hang", "dot");
+    s.material.young = 1e4;
+    s.solver.subdomains = parts;
+    if (krylov) s.solver.krylov_tolerance = 1e-8;
+    auto sim = test_support::make_simulation(s);
+    int iterations = 0;
+    *pcg = 0;
+    for (int k = 0; k < 3; ++k) {
+      const FrameRecord r = sim->step();
+      REQUIRE(r.converged);
+      CHECK(r.krylov_iterations == sim->last_summary().krylov_iterations);
+      iterations += r.iterations;
+      *pcg += r.krylov_iterations;
+    }
+    return iterations;
+  };
+  long long pcg_one = 0, pcg_plain = 0, pcg_krylov = 0, pcg_one_krylov = 0;
+  const int one = run(1, false, &pcg_one);
+  const int one_krylov = run(1, true, &pcg_one_krylov);
+  const int plain = run(12, false, &pcg_plain);
+  const int krylov = run(12, true, &pcg_krylov);
+  MESSAGE("iterations in 3 frames: 1 subdomain " << one << ", 12 subdomains " << plain << ", 12 with PCG " << krylov
+                                                 << " (" << pcg_krylov << " PCG steps)");
+  CHECK(pcg_one + pcg_plain + pcg_one_krylov == 0);  // one subdomain is H⁻¹ already: no PCG
+  CHECK(one_krylov == one);
+  CHECK(pcg_krylov > krylov);
+  CHECK(std::abs(krylov - one) <= 1);
+  CHECK(plain > 2 * krylov);
+}

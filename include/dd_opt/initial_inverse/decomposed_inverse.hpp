@@ -23,10 +23,15 @@
 ///
 /// With one subdomain, DOT is L-BFGS-H. With a node partition (no overlap) it is L-BFGS-JH
 /// (block Jacobi).
+///
+/// Krylov acceleration (`DecomposedInverseOptions::krylov`) makes H₀⁻¹ q a PCG solve of H r = q
+/// preconditioned by the operator above: L-BFGS-H's initial inverse, solved inexactly by
+/// subdomain back-solves instead of one global factorization.
 
 #include "dd_opt/decomposition/decomposition.hpp"
 #include "dd_opt/linear/blas_threads.hpp"
 #include "dd_opt/linear/eigenvalues.hpp"
+#include "dd_opt/linear/krylov.hpp"
 #include "dd_opt/linear/sparse_cholesky.hpp"
 #include "dd_opt/parallel/shared_memory_backend.hpp"
 #include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
@@ -35,6 +40,8 @@
 #include <atomic>
 #include <cstdint>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,6 +81,15 @@ struct DecomposedInverseOptions {
   /// (linear/shifted_factorization.hpp; `gradient_descent_last` does not apply). Off: a failed subdomain
   /// fails the refresh.
   FallbackOptions fallback;
+  /// Krylov acceleration: `apply` solves H r = q by PCG on the lagged H, preconditioned by the
+  /// (one- or two-level) decomposed operator, to `krylov->relative_tolerance` or
+  /// `krylov->max_iterations` steps (`eisenstat_walker` does not apply here). Absent: r = M q,
+  /// one round of back-solves (the original). PCG needs a symmetric preconditioner: with two or
+  /// more subdomains the merge must be `kSymmetric` (refused otherwise). With one subdomain the
+  /// operator is H⁻¹ already, and the solve is skipped. An apply then costs one round of
+  /// back-solves and one product with H per PCG step, and is not linear in q (PCG's
+  /// coefficients depend on it): L-BFGS sees an inexact H⁻¹.
+  std::optional<KrylovOptions> krylov;
 };
 
 /// Counters and times of the decomposed operator (cumulative).
@@ -81,6 +97,8 @@ struct DecomposedInverseStats {
   int refreshes = 0;
   int coarse_dimension = 0;  ///< columns of the coarse basis Z (0: one-level)
   int shifted_factorizations = 0;  ///< subdomain factorizations that needed a diagonal shift (fallback)
+  long long krylov_solves = 0;      ///< PCG solves (Krylov acceleration)
+  long long krylov_iterations = 0;  ///< PCG steps over all of them
   double hessian_s = 0.0, factorization_s = 0.0, back_solve_s = 0.0;
 };
 
@@ -127,6 +145,15 @@ class DecomposedInverse {
         throw std::invalid_argument("DecomposedInverse: a coarse level needs the objective's fixed_dofs()");
       // With one subdomain M = H⁻¹ already and the balanced coarse level would change nothing.
       use_coarse_ = ns > 1;
+    }
+    if (options_.krylov) {
+      if (std::string error; !options_.krylov->validate(&error))
+        throw std::invalid_argument("DecomposedInverse: " + error);
+      if (ns > 1 && options_.merge != MergeWeighting::kSymmetric)
+        throw std::invalid_argument(
+            "DecomposedInverse: Krylov acceleration needs the symmetric merge (PCG needs a symmetric "
+            "preconditioner; the average merge is not)");
+      use_krylov_ = ns > 1;
     }
     // Per subdomain, per local DOF: Vᵢ (applied to q) and Wᵢ (applied to the solution) from the
     // decomposition's partition of unity χᵢ.
@@ -224,6 +251,29 @@ class DecomposedInverse {
 
   /// r = H₀⁻¹ q.
   void apply(const Vector& q, Vector& r, PhaseTimes& t) {
+    if (!use_krylov_ || !valid_) return apply_two_level(q, r, t);
+    solve(q, r, options_.krylov->relative_tolerance, t);
+  }
+
+  /// r ≈ H⁻¹ q for the lagged H by PCG preconditioned by the decomposed operator (one- or
+  /// two-level, without the Krylov acceleration), to `relative_tolerance` or
+  /// `krylov->max_iterations` steps (`KrylovOptions{}`'s cap where the operator has no Krylov
+  /// options). Before the first successful refresh: r = NaN, `finite` false.
+  KrylovResult solve(const Vector& q, Vector& r, double relative_tolerance, PhaseTimes& t) {
+    if (!valid_) {
+      r.setConstant(q.size(), std::numeric_limits<double>::quiet_NaN());
+      return {0, std::numeric_limits<double>::quiet_NaN(), false, false};
+    }
+    const int cap = options_.krylov ? options_.krylov->max_iterations : KrylovOptions{}.max_iterations;
+    const Preconditioner two_level = [this, &t](const Vector& residual, Vector& z) { apply_two_level(residual, z, t); };
+    const KrylovResult k = preconditioned_cg(H_, q, r, two_level, cap, relative_tolerance);
+    ++stats_.krylov_solves;
+    stats_.krylov_iterations += k.iterations;
+    return k;
+  }
+
+  /// r = M₂ q: the two-level operator where there is a coarse level, else the one-level M.
+  void apply_two_level(const Vector& q, Vector& r, PhaseTimes& t) {
     if (!use_coarse_ || coarse_.cols() == 0) return apply_one_level(q, r, t);
     Stopwatch sw;
     const Vector c = coarse_inverse_ * (coarse_.transpose() * q);  // E⁺ Zᵀ q
@@ -282,6 +332,8 @@ class DecomposedInverse {
   std::string name() const { return "decomposed-hessian"; }
   const SparseMatrix* model_hessian() const { return valid_ ? &H_ : nullptr; }
   int factorizations() const { return factorizations_; }
+  /// PCG steps of the Krylov acceleration so far (0 without it).
+  long long krylov_iterations() const { return stats_.krylov_iterations; }
   /// The subdomain factors' entries, summed (an apply back-solves once in each subdomain), plus
   /// the coarse level's dense (ZᵀHZ)⁺ and H·Z when there is one.
   long long factor_entries() const {
@@ -371,6 +423,7 @@ class DecomposedInverse {
   std::vector<Vector> restrict_weights_, merge_weights_;  ///< Vᵢ, Wᵢ per local DOF
   std::vector<double> node_merge_weights_;  ///< Wᵢ per global DOF where it is the same for all i, else empty
   bool use_coarse_ = false;          ///< a coarse basis was given and there are ≥ 2 subdomains
+  bool use_krylov_ = false;          ///< Krylov options were given and there are ≥ 2 subdomains
   SparseMatrix coarse_;              ///< Z (num_dofs × coarse dimension), empty: one-level
   SparseMatrix hessian_coarse_;      ///< H·Z at the last refresh
   Eigen::MatrixXd coarse_inverse_;   ///< (ZᵀHZ)⁺ at the last refresh

@@ -62,6 +62,7 @@ struct DirectionStatus {
   /// the relative diagonal shift of its matrix (0: none), and whether it is the fallback −g.
   double hessian_shift = 0.0;
   bool gradient_descent = false;
+  int krylov_iterations = 0;  ///< PCG steps the direction took (linear/krylov.hpp), 0: none
 };
 
 /// A direction strategy for objectives of type `P`, what `run_descent_loop` asks for a direction:
@@ -201,6 +202,7 @@ SolverSummary run_descent_loop(const P& objective, Vector& x, Strategy& strategy
     rec.step = ls.step;
     rec.hessian_shift = dir.hessian_shift;
     rec.gradient_descent = dir.gradient_descent;
+    rec.krylov_iterations = dir.krylov_iterations;
     if (dir.hessian_shift > 0.0) ++book.summary.regularized_iterations;
     if (dir.gradient_descent) ++book.summary.gradient_descent_iterations;
     rec.step_norm = base == &x ? ls.step * p.norm() : (x_new - x).norm();

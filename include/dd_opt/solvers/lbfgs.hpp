@@ -108,6 +108,7 @@ class LbfgsDirection {
       return {false, TerminationType::kLinearSolverFailed,
               "initial inverse Hessian (" + op_.name() + "): " + std::string(to_string(prepare_status_))};
     Stopwatch sw;
+    const long long krylov_before = krylov_iterations();
     two_loop(g, p, t);
     const double gp = backend().dot(g, p);
     if (!(gp < 0.0) && count_ > 0) {
@@ -118,6 +119,7 @@ class LbfgsDirection {
     DirectionStatus status;
     status.initial_step = initial_step(g, p);
     if constexpr (requires { op_.shift(); }) status.hessian_shift = op_.shift();  // a lagged operator's fallback
+    status.krylov_iterations = static_cast<int>(krylov_iterations() - krylov_before);
     t.direction += sw.seconds() ;
     return status;
   }
@@ -186,6 +188,14 @@ class LbfgsDirection {
     const double curvature = backend().dot(p, Bp_);
     if (!(curvature > 0.0)) return options_.model_step_max;
     return std::clamp(-backend().dot(g, p) / curvature, options_.model_step_min, options_.model_step_max);
+  }
+
+  /// The operator's PCG steps so far, where it counts them (a Krylov-accelerated one).
+  long long krylov_iterations() const {
+    if constexpr (requires { { op_.krylov_iterations() } -> std::convertible_to<long long>; })
+      return op_.krylov_iterations();
+    else
+      return 0;
   }
 
   decltype(auto) backend() const {

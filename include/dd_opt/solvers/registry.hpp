@@ -26,6 +26,7 @@
 /// | `aqp` | AQP: proxy-preconditioned gradient descent with momentum (the constant matrix as proxy) |
 /// | `gsdd` | GSDD: Gauss–Seidel sweeps of subdomain-preconditioned gradient descent (DOT's decomposition and Hᵢ) |
 /// | `bcqn` | BCQN: L-BFGS on the constant matrix with blended secant pairs and cured directions |
+/// | `nks` | Newton–Krylov–Schwarz: inexact projected Newton, PCG preconditioned by DOT's decomposed operator |
 ///
 /// Problems may register their own methods on a registry (e.g. elastodynamics adds `admm-pd`,
 /// ADMM-PD of Overby et al. 2017, and `admm-dd`, consensus ADMM on DOT's decomposition, in
@@ -57,6 +58,7 @@
 #include "dd_opt/solvers/gsdd.hpp"
 #include "dd_opt/initial_inverse/incomplete_cholesky_inverse.hpp"
 #include "dd_opt/solvers/lbfgs.hpp"
+#include "dd_opt/solvers/newton_krylov.hpp"
 #include "dd_opt/solvers/projected_newton.hpp"
 
 #include <algorithm>
@@ -144,13 +146,20 @@ struct MethodSettings {
   /// Connectivity of the term to decompose (DOT, block Jacobi), and its DOFs per node.
   std::optional<ElementIncidence> incidence;
   PartCount parts{4, 0};
-  MergeWeighting merge = MergeWeighting::kAverage;  ///< DOT's merge of overlapping solutions
+  /// The merge of overlapping subdomain solutions (dot, lbfgs-jh, gsdd, nks). Unset: the
+  /// method's default — the original's average, except where PCG runs on the operator (nks, and
+  /// dot with `krylov`), which needs the symmetric merge and refuses the average one.
+  std::optional<MergeWeighting> merge;
   /// Rings of elements added around each of DOT's (and GSDD's) subdomains
   /// (`Decomposition::grow_overlap`); 0 = the original's minimal overlap.
   int overlap_layers = 0;
   /// Near-kernel vectors for DOT's coarse level (`DecomposedInverseOptions::coarse_basis`);
   /// empty: one level, as the original.
   Eigen::MatrixXd coarse_basis;
+  /// PCG on the decomposed operator: for `dot`, its Krylov acceleration
+  /// (`DecomposedInverseOptions::krylov`; unset: none, the original); for `nks`, the Newton
+  /// solves (unset: `NewtonKrylovOptions{}.krylov`). Refused by every other method.
+  std::optional<KrylovOptions> krylov;
   /// Per-coordinate constant matrix for `lbfgs-pd` and AQP's proxy (lower triangle, n × n for
   /// n nodes, applied to each of `constant_matrix_components` interleaved coordinates).
   std::optional<SparseMatrix> constant_matrix;
@@ -185,6 +194,10 @@ inline OptionRecord context_choices(const MethodSettings& c) {
   r.add("coarse_basis.cols", c.coarse_basis.cols());
   r.add("condition_estimate", c.condition_estimate);
   r.add_group("bcqn", c.bcqn.record());
+  if (c.krylov)
+    r.add_group("krylov", c.krylov->record());
+  else
+    r.add("krylov", "none");
   return r;
 }
 
@@ -299,7 +312,7 @@ inline std::vector<std::string> newton_unused_fields() {
   return {"options.history",     "options.initial_step",       "options.model_step_min",
           "options.model_step_max", "options.curvature_threshold", "options.in_solve_refresh",
           "refresh",             "overlap_layers",             "coarse_basis",
-          "condition_estimate",  "bcqn"};
+          "condition_estimate",  "bcqn",                       "krylov"};
 }
 
 /// Projected Newton on `c.objective` as method `name` (its summaries' solver `solver_name`): for

@@ -146,6 +146,7 @@ class SolveBook {
     summary.final_gradient_norm = gradient_norm;
     summary.time += rec.time;
     summary.line_search_evaluations += rec.line_search_evaluations;
+    summary.krylov_iterations += rec.krylov_iterations;
     if (keep_records_) summary.records.push_back(rec);
     if (!std::isfinite(f) || !std::isfinite(gradient_norm)) {
       stop(TerminationType::kNonFiniteValue, std::string(std::isfinite(f) ? "the gradient norm" : "the energy") +

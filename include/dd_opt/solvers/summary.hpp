@@ -59,6 +59,9 @@ struct IterationRecord {
   /// Hessian or a lagged operator's; 0 when unshifted.
   double hessian_shift = 0.0;
   bool gradient_descent = false;  ///< the fallback chain ended in the steepest-descent direction −g
+  /// PCG steps behind the direction (Newton–Krylov's solve, DOT's Krylov-accelerated initial
+  /// inverse; each one round of subdomain back-solves and a product with H), 0: none.
+  int krylov_iterations = 0;
   PhaseTimes time;
 };
 
@@ -81,6 +84,7 @@ struct SolverSummary {
   int restarts = 0;
   int regularized_iterations = 0;       ///< accepted iterations whose matrix was shifted (fallback chain)
   int gradient_descent_iterations = 0;  ///< accepted iterations along −g (end of the fallback chain)
+  long long krylov_iterations = 0;      ///< PCG steps over all iterations (IterationRecord::krylov_iterations)
   PhaseTimes time;
   std::vector<IterationRecord> records;  ///< records[0] = start, records[k] = after iteration k
   /// The options the solve ran with, as its solver's options struct records them (`record()`
@@ -113,10 +117,10 @@ struct SolverSummary {
     if (!message.empty()) out += "  " + message + "\n";
     char buf[512];
     std::snprintf(buf, sizeof buf,
-                  "  line-search evaluations %lld, factorizations %d, restarts %d\n"
+                  "  line-search evaluations %lld, factorizations %d, restarts %d, krylov iterations %lld\n"
                   "  time: gradient %.4f s, hessian %.4f s, factorization %.4f s, direction %.4f s, "
                   "line search %.4f s, total %.4f s\n",
-                  line_search_evaluations, factorizations, restarts, time.gradient, time.hessian,
+                  line_search_evaluations, factorizations, restarts, krylov_iterations, time.gradient, time.hessian,
                   time.factorization, time.direction, time.line_search, time.total);
     out += buf;
     if (regularized_iterations > 0 || gradient_descent_iterations > 0) {

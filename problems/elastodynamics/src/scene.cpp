@@ -25,6 +25,7 @@ constexpr MethodInfo kMethods[] = {
     {"dot", true, true},       {"pn", false, false},   {"lbfgs-pd", false, false}, {"lbfgs-h", false, true},
     {"lbfgs-hi", false, true}, {"lbfgs-jh", true, true}, {"gsdd", true, true},     {"admm-pd", false, false},
     {"admm-dd", true, false},  {"aqp", false, false},  {"lbfgs", false, false},    {"bcqn", false, false},
+    {"nks", true, false},
 };
 constexpr auto kMethodNames = [] {
   std::array<std::string_view, std::size(kMethods)> names{};
@@ -220,6 +221,14 @@ HessianRefresh SolverSettings::refresh() const {
   return r;
 }
 
+std::optional<KrylovOptions> SolverSettings::krylov() const {
+  if (!krylov_iterations && !krylov_tolerance) return std::nullopt;
+  KrylovOptions k;
+  if (krylov_iterations) k.max_iterations = *krylov_iterations;
+  if (krylov_tolerance) k.relative_tolerance = *krylov_tolerance;
+  return k;
+}
+
 double Tolerance::for_step(int step) const {
   if (per_step.empty()) return cn;
   if (step < 0) step = 0;
@@ -355,6 +364,14 @@ std::vector<std::string> Scene::validation_errors() const {
     e.push_back("/solver: method \"" + solver.method +
                 "\" has no lagged Hessian to refresh (refresh_period, refresh_iteration_growth are for dot, "
                 "lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd)");
+
+  if (solver.krylov_iterations && *solver.krylov_iterations < 1)
+    e.push_back("/solver/krylov_iterations must be >= 1, got " + std::to_string(*solver.krylov_iterations));
+  if (solver.krylov_tolerance && !(*solver.krylov_tolerance > 0.0 && *solver.krylov_tolerance < 1.0))
+    e.push_back("/solver/krylov_tolerance must be in (0, 1), got " + num(*solver.krylov_tolerance));
+  if ((solver.krylov_iterations || solver.krylov_tolerance) && solver.method != "dot" && solver.method != "nks")
+    e.push_back("/solver: method \"" + solver.method +
+                "\" runs no PCG on a decomposed operator (krylov_iterations, krylov_tolerance are for dot, nks)");
 
   // tolerance
   if (!finite(tolerance.cn) || !(tolerance.cn > 0.0)) e.push_back("/tolerance/cn must be > 0, got " + num(tolerance.cn));
@@ -496,7 +513,7 @@ Scene scene_from_json(const json& doc, std::string_view source, const std::files
 
   r.opt(doc, root, "solver", [&](const json& j, const std::string& p) {
     r.object(j, p, {"method", "subdomains", "nodes_per_subdomain", "history", "max_iterations", "refresh_period",
-                    "refresh_iteration_growth"});
+                    "refresh_iteration_growth", "krylov_iterations", "krylov_tolerance"});
     r.opt(j, p, "method", [&](const json& k, const std::string& q) { s.solver.method = r.string(k, q); });
     r.opt(j, p, "subdomains", [&](const json& k, const std::string& q) { s.solver.subdomains = r.int32(k, q); });
     r.opt(j, p, "nodes_per_subdomain",
@@ -506,6 +523,10 @@ Scene scene_from_json(const json& doc, std::string_view source, const std::files
     r.opt(j, p, "refresh_period", [&](const json& k, const std::string& q) { s.solver.refresh_period = r.int32(k, q); });
     r.opt(j, p, "refresh_iteration_growth",
           [&](const json& k, const std::string& q) { s.solver.refresh_iteration_growth = r.number(k, q); });
+    r.opt(j, p, "krylov_iterations",
+          [&](const json& k, const std::string& q) { s.solver.krylov_iterations = r.int32(k, q); });
+    r.opt(j, p, "krylov_tolerance",
+          [&](const json& k, const std::string& q) { s.solver.krylov_tolerance = r.number(k, q); });
   });
 
   r.opt(doc, root, "tolerance", [&](const json& j, const std::string& p) {
@@ -582,6 +603,8 @@ json to_json(const Scene& s) {
   if (s.solver.nodes_per_subdomain) solver["nodes_per_subdomain"] = *s.solver.nodes_per_subdomain;
   if (s.solver.refresh_period) solver["refresh_period"] = *s.solver.refresh_period;
   if (s.solver.refresh_iteration_growth) solver["refresh_iteration_growth"] = *s.solver.refresh_iteration_growth;
+  if (s.solver.krylov_iterations) solver["krylov_iterations"] = *s.solver.krylov_iterations;
+  if (s.solver.krylov_tolerance) solver["krylov_tolerance"] = *s.solver.krylov_tolerance;
   j["solver"] = solver;
   json tol = {{"cn", s.tolerance.cn}};
   if (!s.tolerance.per_step.empty()) tol["per_step"] = s.tolerance.per_step;

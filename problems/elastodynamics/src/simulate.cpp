@@ -47,6 +47,7 @@ nlohmann::json to_json(const FrameRecord& r) {
     j["evaluations"] = {
         {"value", r.value_evaluations}, {"gradient", r.gradient_evaluations}, {"hessian", r.hessian_evaluations}};
   if (r.factor_entries >= 0) j["factor_entries"] = r.factor_entries;
+  if (r.krylov_iterations > 0) j["krylov_iterations"] = r.krylov_iterations;
   return j;
 }
 
@@ -74,6 +75,7 @@ FrameRecord frame_from_json(const nlohmann::json& j) {
   r.gradient_evaluations = e.value("gradient", -1LL);
   r.hessian_evaluations = e.value("hessian", -1LL);
   r.factor_entries = j.value("factor_entries", -1LL);
+  r.krylov_iterations = j.value("krylov_iterations", 0LL);
   if (j.contains("time_split_s")) {
     const auto& t = j["time_split_s"];
     r.phases.gradient = t.value("gradient", 0.0);

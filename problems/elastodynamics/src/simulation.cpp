@@ -138,6 +138,7 @@ class SimulationImpl final : public Simulation {
     rec.gradient_evaluations = counts.gradients - counts_before.gradients;
     rec.hessian_evaluations = counts.hessians - counts_before.hessians;
     rec.factor_entries = summary_.factor_entries;
+    rec.krylov_iterations = summary_.krylov_iterations;
     rec.termination = std::string(to_string(summary_.termination));
     rec.phases = summary_.time;
     return rec;
@@ -352,7 +353,8 @@ class SimulationImpl final : public Simulation {
         "options.line_search",         "options.history",       "options.initial_step",
         "options.model_step_min",      "options.model_step_max", "options.in_solve_refresh",
         "options.curvature_threshold", "fallback",              "refresh",
-        "coarse_basis",                "condition_estimate",     "bcqn"};
+        "coarse_basis",                "condition_estimate",     "bcqn",
+        "krylov"};
     std::vector<std::string> not_admm_pd = not_admm;
     not_admm_pd.push_back("overlap_layers");  // admm-dd refuses overlap layers with its own message
     registry.add("admm-pd", "ADMM-PD (Overby et al. 2017): local SVD-space z-updates, prefactorized global x-update",
@@ -382,6 +384,7 @@ class SimulationImpl final : public Simulation {
     context.options = registry.default_options(scene_.solver.method);
     if (registry.uses(scene_.solver.method, "options.history")) context.options.history = scene_.solver.history;
     if (registry.uses(scene_.solver.method, "refresh")) context.refresh = scene_.solver.refresh();
+    context.krylov = scene_.solver.krylov();
     context.options.keep_records = true;
     if (callback_)
       context.options.callback = [this](const IterationRecord& r, const Vector& x) { return callback_(r, x); };

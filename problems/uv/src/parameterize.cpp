@@ -1,6 +1,7 @@
 #include "dd_opt/uv/parameterize.hpp"
 
 #include "dd_opt/assembly/element_objective.hpp"
+#include "dd_opt/decomposition/coarse_basis.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
 #include "dd_opt/isotropic/distortion_models.hpp"
 #include "dd_opt/mesh/geometry.hpp"
@@ -159,6 +160,7 @@ bool UvOptions::validate(std::string* error) const {
   if (refresh_interval < 0) return fail("refresh_interval must be >= 0");
   if (!(refresh_energy_drop >= 0.0 && refresh_energy_drop < 1.0)) return fail("refresh_energy_drop must be in [0, 1)");
   if (method.empty()) return fail("method must not be empty");
+  if (std::string why; krylov && !krylov->validate(&why)) return fail(why);
   return true;
 }
 
@@ -257,27 +259,9 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
   context.overlap_layers = options.overlap_layers >= 0 ? options.overlap_layers : kDefaultOverlapLayers;
   // Coarse level: motions of whole subdomains, in the start map's coordinates (centred and
   // scaled so that ZᵀHZ is well conditioned).
-  if (options.coarse_space != CoarseSpace::kNone && uses("coarse_basis")) {
-    const Eigen::RowVector2d centre = start.uv.colwise().mean();
-    const double scale = std::max(1e-300, (start.uv.rowwise() - centre).cwiseAbs().maxCoeff());
-    const int columns = options.coarse_space == CoarseSpace::kAffine ? 6 : 3;
-    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(2 * n, columns);
-    for (Index v = 0; v < n; ++v) {
-      const double u = (start.uv(v, 0) - centre.x()) / scale, w = (start.uv(v, 1) - centre.y()) / scale;
-      B(2 * v, 0) = 1.0;
-      B(2 * v + 1, 1) = 1.0;
-      if (columns == 3) {
-        B(2 * v, 2) = -w;
-        B(2 * v + 1, 2) = u;
-      } else {
-        B(2 * v, 2) = u;
-        B(2 * v, 3) = w;
-        B(2 * v + 1, 4) = u;
-        B(2 * v + 1, 5) = w;
-      }
-    }
-    context.coarse_basis = std::move(B);
-  }
+  if (options.coarse_space != CoarseSpace::kNone && uses("coarse_basis"))
+    context.coarse_basis = motion_basis(
+        start.uv, options.coarse_space == CoarseSpace::kAffine ? MotionSpace::kAffine : MotionSpace::kRigid);
   // The symmetric merge keeps DOT's initial operator SPD, so the L-BFGS update stays a descent
   // method; on far-from-minimum UV starts it needs orders of magnitude fewer iterations than
   // the original's average merge (hand_yaron: energy/area 12.5 against 3·10⁴ after 1,000).
@@ -298,6 +282,7 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
     context.constant_matrix_components = 2;
   }
   // BCQN's choices go to the registry as given, which refuses them for another method.
+  context.krylov = options.krylov;
   context.bcqn.cure = options.bcqn_cure;
   context.bcqn.blend = options.bcqn_blend;
   if (uses("bcqn") && options.bcqn_blend == BcqnBlend::kAdaptive)  // κL = (κ/2) · BCQN's 2L
@@ -357,6 +342,7 @@ nlohmann::json to_json(const UvResult& r, const UvOptions& o, bool with_records)
                    {"time_s", r.solve_time_s},
                    {"setup_time_s", r.setup_time_s}};
   j["solver"] = dd_opt::to_json(s, false);
+  j["krylov"] = o.krylov ? dd_opt::to_json(o.krylov->record()) : nlohmann::json();
   if (with_records) {
     auto& records = j["records"] = nlohmann::json::array();
     double t = 0.0;
@@ -367,6 +353,7 @@ nlohmann::json to_json(const UvResult& r, const UvOptions& o, bool with_records)
                          {"gradient_norm", it.gradient_norm},
                          {"step", it.step},
                          {"line_search_evaluations", it.line_search_evaluations},
+                         {"krylov_iterations", it.krylov_iterations},
                          {"time_s", t}});
     }
   }

@@ -50,6 +50,8 @@
 /// Nothing here prints. Deterministic for a given input and thread count.
 
 #include "dd_opt/deform/handles.hpp"
+#include "dd_opt/decomposition/coarse_basis.hpp"
+#include "dd_opt/linear/krylov.hpp"
 #include "dd_opt/solvers/bcqn_settings.hpp"
 #include "dd_opt/solvers/summary.hpp"
 
@@ -112,7 +114,14 @@ struct DeformOptions {
   double penalty_weight = 1.0;
   double penalty_growth = 10.0;
   int max_penalty_stages = 12;
-  int subdomains = 4;                 ///< dot, lbfgs-jh, gsdd
+  int subdomains = 4;                 ///< dot, lbfgs-jh, gsdd, nks
+  /// The coarse level of dot's and nks's decomposed operator: the subdomains' rigid or affine
+  /// motions of the rest mesh (`motion_basis`). Unset: one level.
+  std::optional<MotionSpace> coarse_space;
+  /// PCG on the decomposed operator (`MethodSettings::krylov`): dot's Krylov acceleration,
+  /// nks's Newton solves. Unset: the method's default (dot: none; nks: `KrylovOptions{}`).
+  /// Refused for the other methods.
+  std::optional<KrylovOptions> krylov;
   int history = 5;                    ///< L-BFGS memory
   double mu = 1.0, lambda = 1.0;      ///< neo-Hookean Lamé parameters
   /// BCQN's cure and blend (method "bcqn" only; solvers/bcqn.hpp). The adaptive blend uses

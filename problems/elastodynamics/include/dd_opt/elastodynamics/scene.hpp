@@ -8,6 +8,7 @@
 #include "dd_opt/core/types.hpp"
 #include "dd_opt/decomposition/partitioner.hpp"
 #include "dd_opt/initial_inverse/initial_inverse_hessian.hpp"
+#include "dd_opt/linear/krylov.hpp"
 #include "dd_opt/elastodynamics/grid_mesh.hpp"
 #include "dd_opt/elastodynamics/warm_start.hpp"
 
@@ -52,7 +53,7 @@ struct MethodInfo {
   bool lagged = false;           ///< dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd: /solver/refresh_* apply
 };
 /// THE list of elastodynamics methods, in the order of docs/scene-format.md: dot, pn, lbfgs-pd,
-/// lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd, admm-pd, admm-dd, aqp, lbfgs. It is exactly the names of
+/// lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd, admm-pd, admm-dd, aqp, lbfgs, bcqn, nks. It is exactly the names of
 /// the registry Simulation builds: MethodRegistry<P>::with_defaults() for the elastodynamics
 /// objective plus the two methods simulation.cpp registers (admm-pd, admm-dd); the test "the
 /// scene's method list is the elastodynamics registry's" fails when the two differ. Scene
@@ -138,6 +139,14 @@ struct SolverSettings {
   /// iterations of the first step on them, 0 = off). Unset: `refresh()`'s defaults.
   std::optional<int> refresh_period;
   std::optional<double> refresh_iteration_growth;
+  /// PCG on the decomposed operator, at most `krylov_iterations` steps to the relative residual
+  /// `krylov_tolerance` (either set gives `krylov()`, the other from `KrylovOptions{}`). dot:
+  /// its Krylov acceleration (`DecomposedInverseOptions::krylov`: each L-BFGS direction applies
+  /// H⁻¹ by PCG on the lagged Hessian, preconditioned by the subdomain solves with the symmetric
+  /// merge); unset, none: the original's single round of back-solves. nks: its Newton solves;
+  /// unset, `KrylovOptions{}`.
+  std::optional<int> krylov_iterations;
+  std::optional<double> krylov_tolerance;
   /// The decomposition's part count: PartCount{subdomains, 0}, else PartCount{0, nodes_per_subdomain}
   /// (PartCount::resolve's rule ⌊n/B⌋ + 1, the original's `DOT -1 B`: horse7K 7476/1024 → 8,
   /// kingkong18K → 18, monkey18K → 18; where it gives 1 the original exits silently, we run with
@@ -148,6 +157,8 @@ struct SolverSettings {
   /// The refresh schedule of `method` across time steps: the fields above where set, else the
   /// method's default (every time step; dot: `kDotRefresh`).
   HessianRefresh refresh() const;
+  /// The Krylov options the fields above set, or none.
+  std::optional<KrylovOptions> krylov() const;
   bool operator==(const SolverSettings&) const = default;
 };
 

@@ -43,6 +43,7 @@ struct FrameRecord {
   /// written without them).
   long long value_evaluations = 0, gradient_evaluations = 0, hessian_evaluations = 0;
   long long factor_entries = 0;  ///< SolverSummary::factor_entries of the solve; −1 when unknown
+  long long krylov_iterations = 0;  ///< SolverSummary::krylov_iterations of the solve (PCG steps)
   std::string termination;
   PhaseTimes phases;
 };

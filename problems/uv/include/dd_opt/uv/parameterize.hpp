@@ -35,6 +35,7 @@
 /// every `UvOptions::refresh_interval` iterations and after every `refresh_energy_drop`.
 
 #include <dd_opt/core/types.hpp>
+#include <dd_opt/linear/krylov.hpp>
 #include <dd_opt/mesh/mesh.hpp>
 #include <dd_opt/solvers/bcqn_settings.hpp>
 #include <dd_opt/solvers/summary.hpp>
@@ -45,6 +46,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -109,6 +111,10 @@ struct UvOptions {
   /// BCQN's scale, λ_max(L)/A from the rest Laplacian L and the total surface area A.
   bool bcqn_cure = true;
   BcqnBlend bcqn_blend = BcqnBlend::kAdaptive;
+  /// PCG on the decomposed operator (`MethodSettings::krylov`): dot's Krylov acceleration,
+  /// nks's Newton solves. Unset: the method's default (dot: none; nks: `KrylovOptions{}`).
+  /// Refused for the other methods.
+  std::optional<KrylovOptions> krylov;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
   /// print, so this is where a caller watches progress. Returning false ends the solve there
   /// (termination user_abort; the result is that iterate). May be empty.
