@@ -236,14 +236,15 @@ void add_simulate_options(CLI::App* cmd, SimulateArgs& a) {
   cmd->add_flag("--vtu", a.vtu, "also write a VTU per frame and a .pvd series");
   cmd->add_flag("--quiet", a.quiet, "no progress output");
   cmd->add_flag("--no-pictures", a.no_pictures, "do not render first.png / last.png / animation.gif");
-  cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot, gsdd, lbfgs-jh, admm-dd (overrides the scene)")
+  cmd->add_option("--subdomains", a.subdomains, "number of subdomains for dot, gsdd, lbfgs-jh, admm-dd, nks (overrides the scene)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--krylov-iterations", a.krylov_iterations,
                   "dot: Krylov acceleration, at most N PCG steps per direction on the lagged Hessian, preconditioned "
-                  "by the subdomain solves (overrides the scene; either --krylov-* flag turns it on)")
+                  "by the subdomain solves (either --krylov-* flag turns it on); nks: its Newton solves' cap "
+                  "(overrides the scene)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--krylov-tolerance", a.krylov_tolerance,
-                  "dot: relative residual of each PCG solve (default " +
+                  "dot / nks: relative residual of each PCG solve (nks: the largest forcing term; default " +
                       CLI::detail::to_string(KrylovOptions{}.relative_tolerance) + "; overrides the scene)");
   cmd->add_option("--refresh-period", a.refresh_period,
                   "dot, lbfgs-h, lbfgs-hi, lbfgs-jh, gsdd: refactorize the lagged Hessian after this many time steps "

@@ -44,6 +44,7 @@ struct UvArgs {
   std::string bcqn_cure = "on";
   std::string bcqn_blend = "adaptive";
   KrylovArgs krylov;
+  bool no_krylov = false;
   bool quiet = false;
   bool no_pictures = false;
   bool no_records = false;
@@ -72,6 +73,7 @@ int run_uv(const UvArgs& a) {
   o.bcqn_cure = parse_bcqn_cure(a.bcqn_cure);
   o.bcqn_blend = parse_bcqn_blend(a.bcqn_blend);
   o.krylov = krylov_options(a.krylov);
+  o.dot_krylov = !a.no_krylov;
   if (a.init == "uniform" || a.init == "tutte")
     o.initial = uv::InitialWeights::kUniform;
   else if (a.init != "cotan")
@@ -182,9 +184,12 @@ void add_uv_command(CLI::App& app) {
                   "... and whenever the energy dropped by this fraction since the last refresh (default 0.05; 0: off)")
       ->check(CLI::Range(0.0, 0.99));
   cmd->add_option("--merge", args.merge,
-                  "dot / lbfgs-jh / gsdd: merge of overlapping subdomain solutions, symmetric (default) or average");
+                  "dot / lbfgs-jh / gsdd / nks: merge of overlapping subdomain solutions, symmetric (default) or average "
+                  "(refused where PCG runs: nks, dot with Krylov acceleration)");
   add_bcqn_options(*cmd, args.bcqn_cure, args.bcqn_blend);
   add_krylov_options(*cmd, args.krylov);
+  cmd->add_flag("--no-krylov", args.no_krylov,
+                "dot: no Krylov acceleration with two or more subdomains (default: on with the symmetric merge)");
   cmd->add_flag("--quiet", args.quiet, "no progress output on stderr");
   cmd->add_flag("--no-pictures", args.no_pictures, "do not render OUT_layout.png / OUT_checker.png");
   cmd->add_flag("--no-records", args.no_records, "leave the per-iteration records out of summary.json");

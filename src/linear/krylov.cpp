@@ -2,6 +2,8 @@
 
 #include <Eigen/IterativeLinearSolvers>
 
+#include <algorithm>
+
 namespace dd_opt {
 
 namespace {
@@ -48,9 +50,10 @@ KrylovResult preconditioned_cg(const SparseMatrix& lower, const Vector& b, Vecto
   result.converged = cg.info() == Eigen::Success;
   // A step is one product with H and one preconditioner application; Eigen skips the step's
   // application when the step converges, and applies it after the last step of a solve that
-  // does not.
+  // does not. (A residual exactly at the threshold converges without that skip: the cap bounds
+  // the count then.)
   const int applications = cg.preconditioner().applications();
-  result.iterations = result.converged ? applications : applications - 1;
+  result.iterations = std::min(result.converged ? applications : applications - 1, max_iterations);
   result.finite = x.allFinite() && std::isfinite(result.relative_residual);
   if (!result.finite) result.converged = false;
   return result;

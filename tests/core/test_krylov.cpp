@@ -73,6 +73,11 @@ TEST_CASE("preconditioned_cg meets its relative residual, counts its steps and s
   CHECK_FALSE(capped.converged);
   CHECK(capped.relative_residual > 1e-10);
 
+  // A cap of exactly the steps the solve needs: converged, at the cap.
+  const KrylovResult at_cap = preconditioned_cg(A, b, x, jacobi, tight.iterations, 1e-10);
+  CHECK(at_cap.converged);
+  CHECK(at_cap.iterations == tight.iterations);
+
   // The exact inverse as preconditioner: one step.
   const Eigen::LLT<Eigen::MatrixXd> llt(full);
   const Preconditioner exact = [&](const Vector& r, Vector& z) { z = llt.solve(r); };
@@ -195,7 +200,7 @@ TEST_CASE("Eisenstat-Walker forcing terms: the cap first, then 0.9 times the squ
   CHECK(fixed.next(1e-6) == 0.25);
 }
 
-TEST_CASE("Newton-Krylov-Schwarz reaches PN's minimum in PN's iterations within 20 %, pinned DOFs unmoved, deterministic") {
+TEST_CASE("Newton-Krylov-Schwarz reaches PN's minimum in PN's iterations within 20 %, pinned DOFs unmoved, deterministic, its step cap honoured") {
   SpringNet net(24, 16);
   auto obj = make_static_problem(net);
   Vector x_pn = net.rest_positions;
@@ -222,8 +227,9 @@ TEST_CASE("Newton-Krylov-Schwarz reaches PN's minimum in PN's iterations within 
       MESSAGE("NKS, " << parts << " subdomains" << std::string(coarse ? ", rigid coarse level: " : ": ") << s.iterations
                       << " iterations, " << s.krylov_iterations << " PCG steps (PN " << pn.iterations << ")");
       REQUIRE(s.converged());
-      CHECK(s.iterations <= pn.iterations * 6 / 5 + 1);
-      CHECK(s.iterations >= pn.iterations * 4 / 5 - 1);
+      CHECK(s.iterations <= 1.2 * pn.iterations);
+      CHECK(s.iterations >= 0.8 * pn.iterations);
+      for (const IterationRecord& r : s.records) CHECK(r.krylov_iterations <= options.krylov.max_iterations);
       CHECK(std::abs(s.final_energy - pn.final_energy) <= 1e-10 * std::abs(pn.final_energy));
       CHECK((x - x_pn).cwiseAbs().maxCoeff() < 1e-6);
       CHECK(s.factorizations == s.iterations);
@@ -241,6 +247,21 @@ TEST_CASE("Newton-Krylov-Schwarz reaches PN's minimum in PN's iterations within 
       CHECK((x - y).norm() == 0.0);
     }
   }
+
+  // A cap of 3 PCG steps, given to the solver (the operator has no Krylov options of its own):
+  // no direction takes more, and the solve still converges.
+  DecomposedInverseOptions dopt;
+  dopt.merge = MergeWeighting::kSymmetric;
+  auto op = make_dot_operator(obj, net.springs, MetisPartitioner(), PartCount{16}, dopt);
+  NewtonKrylovOptions capped;
+  capped.stopping.gradient_tolerance = 1e-8;
+  capped.krylov = KrylovOptions{3, 1e-6, false};
+  Vector x = net.rest_positions;
+  const SolverSummary s = solve_newton_krylov(obj, x, op, capped);
+  INFO(s.brief_report());
+  CHECK(s.converged());
+  for (const IterationRecord& r : s.records) CHECK(r.krylov_iterations <= 3);
+  CHECK(s.krylov_iterations > 0);
 }
 
 TEST_CASE("Newton-Krylov-Schwarz refuses the average merge and invalid Krylov options") {
@@ -263,7 +284,7 @@ TEST_CASE("Newton-Krylov-Schwarz refuses the average merge and invalid Krylov op
   CHECK(t.options.get<double>("krylov.relative_tolerance"));
 }
 
-TEST_CASE("the registry's nks and dot take Krylov options; the other methods and the average merge refuse them") {
+TEST_CASE("the registry's nks and dot take Krylov options; every other method and the average merge refuse them") {
   SpringNet net(16, 12);
   auto obj = make_static_problem(net);
   using P = decltype(obj);
@@ -305,7 +326,8 @@ TEST_CASE("the registry's nks and dot take Krylov options; the other methods and
   // does not use.
   MethodContext<P> f = c;
   f.krylov = KrylovOptions{};
-  for (const char* method : {"pn", "lbfgs-h", "lbfgs-jh", "gsdd"}) {
+  for (const std::string& method : registry.names()) {
+    if (method == "dot" || method == "nks") continue;
     CAPTURE(method);
     CHECK_THROWS_WITH_AS(registry.create(method, f), doctest::Contains("does not use krylov"), std::invalid_argument);
   }

@@ -461,8 +461,8 @@ TEST_CASE("Newton-Krylov-Schwarz: the gecko and the twisted bar at PN's minimum,
       CHECK(r.flipped == 0);
       CHECK(r.max_flipped == 0);
       CHECK(pcg > r.iterations);
-      CHECK(r.iterations <= reference.iterations * 6 / 5 + 1);
-      CHECK(r.iterations >= reference.iterations * 4 / 5 - 1);
+      CHECK(r.iterations <= 1.2 * reference.iterations);
+      CHECK(r.iterations >= 0.8 * reference.iterations);
       CHECK(std::abs(r.energy - reference.energy) <= 1e-6 * reference.energy);
     }
   }

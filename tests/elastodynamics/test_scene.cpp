@@ -509,7 +509,7 @@ TEST_CASE("a scene's refresh schedule: DOT's default, the others' every step, th
   CHECK(!to_json(Scene{}).at("solver").contains("refresh_period"));  // unset fields are not written
 }
 
-TEST_CASE("a scene's Krylov acceleration: dot only, validated, written only when set, read back") {
+TEST_CASE("a scene's Krylov options: for dot and nks only, validated, written only when set, read back") {
   Scene s;
   s.mesh.path = "a.msh";
   CHECK(!s.solver.krylov());
@@ -536,6 +536,8 @@ TEST_CASE("a scene's Krylov acceleration: dot only, validated, written only when
   t.solver.krylov_iterations = 0;
   CHECK(contains(first_error(t), "/solver/krylov_iterations must be >= 1, got 0"));
   t = s;
+  t.solver.method = "nks";
+  CHECK(t.validation_errors().empty());
   t.solver.method = "lbfgs-h";
   CHECK(contains(first_error(t), "/solver: method \"lbfgs-h\" runs no PCG on a decomposed operator"));
 }

@@ -269,7 +269,9 @@ TEST_CASE("DOT's Krylov acceleration: twelve subdomains take one subdomain's ite
     for (int k = 0; k < 3; ++k) {
       const FrameRecord r = sim->step();
       REQUIRE(r.converged);
-      CHECK(r.krylov_iterations == sim->last_summary().krylov_iterations);
+      long long recorded = 0;  // the solve's iterations' PCG steps
+      for (const dd_opt::IterationRecord& it : sim->last_summary().records) recorded += it.krylov_iterations;
+      CHECK(r.krylov_iterations == recorded);
       iterations += r.iterations;
       *pcg += r.krylov_iterations;
     }

@@ -151,8 +151,8 @@ class DecomposedInverse {
         throw std::invalid_argument("DecomposedInverse: " + error);
       if (ns > 1 && options_.merge != MergeWeighting::kSymmetric)
         throw std::invalid_argument(
-            "DecomposedInverse: Krylov acceleration needs the symmetric merge (PCG needs a symmetric "
-            "preconditioner; the average merge is not)");
+            "DecomposedInverse: Krylov acceleration needs the symmetric merge (merge = average was given; PCG "
+            "needs a symmetric preconditioner)");
       use_krylov_ = ns > 1;
     }
     // Per subdomain, per local DOF: Vᵢ (applied to q) and Wᵢ (applied to the solution) from the
@@ -249,24 +249,24 @@ class DecomposedInverse {
     return age_.restore(state, [&](const Vector& x, PhaseTimes& t) { return refresh(objective, x, t); });
   }
 
-  /// r = H₀⁻¹ q.
+  /// r = H₀⁻¹ q. With Krylov acceleration, a PCG solve that gives no finite r falls back to the
+  /// preconditioner's own r = M₂ q.
   void apply(const Vector& q, Vector& r, PhaseTimes& t) {
     if (!use_krylov_ || !valid_) return apply_two_level(q, r, t);
-    solve(q, r, options_.krylov->relative_tolerance, t);
+    if (!solve(q, r, options_.krylov->relative_tolerance, options_.krylov->max_iterations, t).finite)
+      apply_two_level(q, r, t);
   }
 
   /// r ≈ H⁻¹ q for the lagged H by PCG preconditioned by the decomposed operator (one- or
-  /// two-level, without the Krylov acceleration), to `relative_tolerance` or
-  /// `krylov->max_iterations` steps (`KrylovOptions{}`'s cap where the operator has no Krylov
-  /// options). Before the first successful refresh: r = NaN, `finite` false.
-  KrylovResult solve(const Vector& q, Vector& r, double relative_tolerance, PhaseTimes& t) {
+  /// two-level, without the Krylov acceleration), to `relative_tolerance` or `max_iterations`
+  /// steps. Before the first successful refresh: r = NaN, `finite` false.
+  KrylovResult solve(const Vector& q, Vector& r, double relative_tolerance, int max_iterations, PhaseTimes& t) {
     if (!valid_) {
       r.setConstant(q.size(), std::numeric_limits<double>::quiet_NaN());
       return {0, std::numeric_limits<double>::quiet_NaN(), false, false};
     }
-    const int cap = options_.krylov ? options_.krylov->max_iterations : KrylovOptions{}.max_iterations;
     const Preconditioner two_level = [this, &t](const Vector& residual, Vector& z) { apply_two_level(residual, z, t); };
-    const KrylovResult k = preconditioned_cg(H_, q, r, two_level, cap, relative_tolerance);
+    const KrylovResult k = preconditioned_cg(H_, q, r, two_level, max_iterations, relative_tolerance);
     ++stats_.krylov_solves;
     stats_.krylov_iterations += k.iterations;
     return k;

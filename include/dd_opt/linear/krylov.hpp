@@ -18,7 +18,9 @@ namespace dd_opt {
 
 /// The stopping test and cap of one PCG solve of H x = b from x = 0.
 struct KrylovOptions {
-  /// Preconditioner applications at most, the first included (≥ 1).
+  /// PCG steps at most (≥ 1), each one product with H and one preconditioner application (a
+  /// solve that reaches the cap unconverged applies the preconditioner once more: Eigen's
+  /// iteration prepares the next step before it tests the count).
   int max_iterations = 100;
   /// The solve stops once ‖b − H x‖₂ ≤ relative_tolerance · ‖b‖₂ (in (0, 1)). For Newton–Krylov
   /// this is the largest forcing term; Eisenstat–Walker's choose smaller ones near the minimum.
@@ -51,7 +53,7 @@ struct KrylovOptions {
 
 /// What one PCG solve did.
 struct KrylovResult {
-  int iterations = 0;               ///< preconditioner applications (0: b = 0, x = 0 returned)
+  int iterations = 0;               ///< PCG steps, ≤ the cap (0: b = 0, x = 0 returned)
   double relative_residual = 0.0;   ///< ‖b − H x‖₂ / ‖b‖₂ at the returned x (recursively updated)
   bool converged = false;           ///< relative_residual ≤ the tolerance asked for
   bool finite = true;               ///< x is finite (a preconditioner or matrix giving NaN: false)
@@ -61,8 +63,8 @@ struct KrylovResult {
 using Preconditioner = std::function<void(const Vector& r, Vector& z)>;
 
 /// Solves H x = b by PCG from x = 0, where `lower` is the lower triangle of a symmetric positive
-/// (semi-)definite H, preconditioned by `preconditioner`, with at most `max_iterations`
-/// preconditioner applications and the relative residual test `relative_tolerance`. x is the
+/// (semi-)definite H, preconditioned by `preconditioner`, with at most `max_iterations` steps
+/// and the relative residual test `relative_tolerance`. x is the
 /// last iterate whether or not the test was met; every iterate minimizes ½xᵀHx − bᵀx over its
 /// Krylov space, so for b = −g each is a descent direction of that quadratic model.
 KrylovResult preconditioned_cg(const SparseMatrix& lower, const Vector& b, Vector& x,

@@ -55,7 +55,7 @@ class ForcingTerm {
       eta = kGamma * ratio * ratio;
       const double safeguard = kGamma * previous_eta_ * previous_eta_;
       if (safeguard > 0.1) eta = std::max(eta, safeguard);
-      eta = std::clamp(eta, kSmallest, options_.relative_tolerance);
+      eta = std::min(std::max(eta, kSmallest), options_.relative_tolerance);
     }
     previous_norm_ = gradient_norm;
     previous_eta_ = eta;
@@ -63,7 +63,8 @@ class ForcingTerm {
   }
 
  private:
-  /// Below this PCG's recursive residual is rounding: a tighter solve would not be met.
+  /// Below this PCG's recursive residual is rounding: a tighter solve would not be met (unless
+  /// `relative_tolerance` itself is smaller).
   static constexpr double kSmallest = 1e-10;
   KrylovOptions options_;
   double previous_norm_ = -1.0, previous_eta_ = 0.0;
@@ -72,7 +73,8 @@ class ForcingTerm {
 template <SecondOrderObjective P, SubdomainBackend Backend>
 class NewtonKrylovDirection {
  public:
-  NewtonKrylovDirection(DecomposedInverse<P, Backend>& op, const KrylovOptions& krylov) : op_(op), forcing_(krylov) {}
+  NewtonKrylovDirection(DecomposedInverse<P, Backend>& op, const KrylovOptions& krylov)
+      : op_(op), forcing_(krylov), max_iterations_(krylov.max_iterations) {}
   void begin(const P&, const Vector&, const Vector&, PhaseTimes&) { forcing_.reset(); }
   DirectionStatus direction(const P& objective, const Vector& x, double, const Vector& g, Vector& p, PhaseTimes& t) {
     const int before = op_.factorizations();
@@ -84,7 +86,7 @@ class NewtonKrylovDirection {
     Stopwatch sw;
     rhs_ = -g;
     const double eta = forcing_.next(std::sqrt(op_.backend().dot(g, g)));
-    const KrylovResult k = op_.solve(rhs_, p, eta, t);
+    const KrylovResult k = op_.solve(rhs_, p, eta, max_iterations_, t);
     DirectionStatus status;
     status.krylov_iterations = k.iterations;
     status.hessian_shift = op_.shift();
@@ -106,6 +108,7 @@ class NewtonKrylovDirection {
  private:
   DecomposedInverse<P, Backend>& op_;
   ForcingTerm forcing_;
+  int max_iterations_;
   Vector rhs_;
 };
 

@@ -112,9 +112,14 @@ struct UvOptions {
   bool bcqn_cure = true;
   BcqnBlend bcqn_blend = BcqnBlend::kAdaptive;
   /// PCG on the decomposed operator (`MethodSettings::krylov`): dot's Krylov acceleration,
-  /// nks's Newton solves. Unset: the method's default (dot: none; nks: `KrylovOptions{}`).
-  /// Refused for the other methods.
+  /// nks's Newton solves. Unset: `KrylovOptions{}` where `dot_krylov` applies and for nks;
+  /// otherwise none. Refused for the other methods.
   std::optional<KrylovOptions> krylov;
+  /// dot with two or more subdomains and the symmetric merge accelerates its decomposed
+  /// operator by PCG (`krylov`), which keeps its iterations near one subdomain's: camelhead and
+  /// bimba at CN 1e-5 with 8 and 32 subdomains took 44-74 iterations with it against 950-3,562
+  /// without, 1.7-14x faster on 2 cores. false: the single round of back-solves (the original).
+  bool dot_krylov = true;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
   /// print, so this is where a caller watches progress. Returning false ends the solve there
   /// (termination user_abort; the result is that iterate). May be empty.
@@ -127,6 +132,8 @@ struct UvOptions {
 struct UvResult {
   Eigen::MatrixXd uv;           ///< n × 2, one UV per input vertex
   SolverSummary summary;        ///< the solve; energies un-normalized (Σ A_t ψ)
+  /// The PCG options given to the method (none: none given); dot with one subdomain skips PCG.
+  std::optional<KrylovOptions> krylov;
   double energy = 0.0;          ///< final Σ A_t ψ
   double energy_normalized = 0.0;  ///< energy / Σ A_t (4 is the minimum of symmetric Dirichlet)
   double initial_energy_normalized = 0.0;
