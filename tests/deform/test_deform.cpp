@@ -473,6 +473,12 @@ TEST_CASE("Newton-Krylov-Schwarz: the gecko and the twisted bar at PN's minimum,
   CHECK_THROWS_WITH(deform(gecko.vertices, gecko.elements,
                            read_handles(kData + "/gecko_constraints.txt", gecko.vertices.rows(), 2), refused),
                     doctest::Contains("krylov"));
+  // So is a coarse level.
+  refused.krylov.reset();
+  refused.coarse_space = dd_opt::MotionSpace::kRigid;
+  CHECK_THROWS_WITH(deform(gecko.vertices, gecko.elements,
+                           read_handles(kData + "/gecko_constraints.txt", gecko.vertices.rows(), 2), refused),
+                    doctest::Contains("does not use coarse_basis"));
 }
 
 TEST_CASE("3D: box tet mesh is conforming and positively oriented") {

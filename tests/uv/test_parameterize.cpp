@@ -6,6 +6,7 @@
 #include "dd_opt/uv/parameterize.hpp"
 
 #include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -231,6 +232,42 @@ TEST_CASE("the pinned DOFs never move, also under DOT's coarse level") {
     CHECK(b_max_shift == 0.0);
     CHECK(horizontal_error <= 1e-12);
   }
+}
+
+TEST_CASE("dot with two or more subdomains and the symmetric merge runs Krylov-accelerated by default; nks runs PCG") {
+  const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
+  auto run = [&](const std::string& method, int subdomains, bool dot_krylov, bool symmetric_merge) {
+    uv::UvOptions o;
+    o.method = method;
+    o.subdomains = subdomains;
+    o.dot_krylov = dot_krylov;
+    o.symmetric_merge = symmetric_merge;
+    const uv::UvResult r = uv::parameterize(cat, o);
+    INFO(r.summary.brief_report());
+    CHECK(r.summary.converged());
+    CHECK(r.max_flipped_iterate == 0);
+    return r;
+  };
+  const uv::UvResult accelerated = run("dot", 4, true, true);
+  CHECK(accelerated.summary.krylov_iterations > 0);
+  REQUIRE(accelerated.krylov);
+  CHECK(accelerated.krylov->max_iterations == dd_opt::KrylovOptions{}.max_iterations);
+  CHECK(uv::to_json(accelerated, uv::UvOptions{}, false).at("krylov").at("max_iterations") ==
+        dd_opt::KrylovOptions{}.max_iterations);
+  for (const auto& plain : {run("dot", 4, false, true), run("dot", 4, true, false), run("dot", 1, true, true)}) {
+    CHECK(plain.summary.krylov_iterations == 0);
+    CHECK(!plain.krylov);
+  }
+  const uv::UvResult nks = run("nks", 4, true, true);
+  CHECK(nks.summary.krylov_iterations > nks.summary.iterations);
+  CHECK(nks.krylov);
+
+  uv::UvOptions contradiction;
+  contradiction.dot_krylov = false;
+  contradiction.krylov = dd_opt::KrylovOptions{};
+  std::string error;
+  CHECK_FALSE(contradiction.validate(&error));
+  CHECK(error.find("dot_krylov") != std::string::npos);
 }
 
 TEST_CASE("a callback that returns false ends the solve at that iterate as user_abort") {
