@@ -181,18 +181,11 @@ class BcqnDirection {
 template <Objective P>
 SolverSummary solve_bcqn(const P& objective, Vector& x, FixedMatrixInverse& proxy, const BcqnOptions& options,
                          std::string name = "bcqn") {
-  SolverSummary summary;
-  summary.solver = name;
-  summary.options = options.record();
   std::string error;
-  if (!options.validate(&error)) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = error;
-    return summary;
-  }
+  if (!options.validate(&error)) return invalid_options_summary(std::move(name), std::move(error), options.record());
   const int factorizations_before = proxy.factorizations();
   detail::BcqnDirection<P> strategy(proxy, options);
-  summary = run_descent_loop(objective, x, strategy, options, std::move(name));
+  SolverSummary summary = run_descent_loop(objective, x, strategy, options, std::move(name));
   summary.factorizations = proxy.factorizations() - factorizations_before;
   summary.factor_entries = factor_entries_of(proxy);
   summary.options = options.record();

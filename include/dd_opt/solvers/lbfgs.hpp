@@ -224,14 +224,9 @@ template <Objective P, InitialInverseHessian<P> Op>
 SolverSummary solve_lbfgs(const P& objective, Vector& x, Op& op, const LbfgsOptions& options = {},
                           std::string name = "") {
   std::string error;
-  if (!options.validate(&error)) {
-    SolverSummary s;
-    s.solver = name.empty() ? "L-BFGS(" + op.name() + ")" : name;
-    s.termination = TerminationType::kInvalidOptions;
-    s.message = error;
-    s.options = options.record();
-    return s;
-  }
+  if (!options.validate(&error))
+    return invalid_options_summary(name.empty() ? "L-BFGS(" + op.name() + ")" : name, std::move(error),
+                                   options.record());
   const int factorizations_before = op.factorizations();
   detail::LbfgsDirection<P, Op> strategy(op, options);
   SolverSummary summary =

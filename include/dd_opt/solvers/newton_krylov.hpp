@@ -124,14 +124,7 @@ SolverSummary solve_newton_krylov(const P& objective, Vector& x, DecomposedInver
   if (options.validate(&error) && op.decomposition().num_subdomains() > 1 &&
       op.options().merge != MergeWeighting::kSymmetric)
     error = "the decomposed operator's merge must be symmetric (PCG needs a symmetric preconditioner)";
-  if (!error.empty()) {
-    SolverSummary s;
-    s.solver = name;
-    s.termination = TerminationType::kInvalidOptions;
-    s.message = error;
-    s.options = options.record();
-    return s;
-  }
+  if (!error.empty()) return invalid_options_summary(std::move(name), std::move(error), options.record());
   detail::NewtonKrylovDirection<P, Backend> strategy(op, options.krylov);
   SolverSummary summary = run_descent_loop(objective, x, strategy, options, std::move(name));
   summary.factorizations = strategy.factorizations;

@@ -154,14 +154,7 @@ template <SecondOrderObjective P>
 SolverSummary solve_projected_newton(const P& objective, Vector& x, const ProjectedNewtonOptions& options = {},
                                      std::string name = "PN") {
   std::string error;
-  if (!options.validate(&error)) {
-    SolverSummary s;
-    s.solver = name;
-    s.termination = TerminationType::kInvalidOptions;
-    s.message = error;
-    s.options = options.record();
-    return s;
-  }
+  if (!options.validate(&error)) return invalid_options_summary(std::move(name), std::move(error), options.record());
   detail::NewtonDirection<P> strategy(options.linear_solver, options.fallback);
   SolverSummary summary = run_descent_loop(objective, x, strategy, options, std::move(name));
   summary.factorizations = strategy.factorizations;

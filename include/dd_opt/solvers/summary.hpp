@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace dd_opt {
@@ -144,5 +145,16 @@ struct SolverSummary {
     return out;
   }
 };
+
+/// The summary of a solve refused before it ran: termination kInvalidOptions with `message`,
+/// the solver's name and the options it was given.
+inline SolverSummary invalid_options_summary(std::string solver, std::string message, OptionRecord options) {
+  SolverSummary s;
+  s.solver = std::move(solver);
+  s.termination = TerminationType::kInvalidOptions;
+  s.message = std::move(message);
+  s.options = std::move(options);
+  return s;
+}
 
 }  // namespace dd_opt
