@@ -44,8 +44,9 @@
 ///     context.options = registry.default_options(name);
 ///     context.options.line_search.armijo = 1e-4;   // reaches the method, whatever it is
 ///
-/// A context field that a method does not use (PN's `options.history`, `coarse_basis` for any
-/// method but DOT, `condition_estimate` for any method but AQP, `bcqn` for any method but BCQN, ...; the list of each method is
+/// A context field that a method does not use (PN's `options.history`, `coarse_basis` and
+/// `krylov` for any method but DOT and NKS, `condition_estimate` for any method but AQP, `bcqn`
+/// for any method but BCQN, ...; the list of each method is
 /// in `with_defaults()`, queried by `uses(name, field)`) is refused by `create`, naming the
 /// field, its value and its default, when it differs from the method's default; a caller that
 /// sets a field for several methods asks `uses` first. The summary of every solve records the
