@@ -44,7 +44,6 @@ struct UvArgs {
   std::string bcqn_cure = "on";
   std::string bcqn_blend = "adaptive";
   KrylovArgs krylov;
-  bool no_krylov = false;
   bool quiet = false;
   bool no_pictures = false;
   bool no_records = false;
@@ -73,7 +72,6 @@ int run_uv(const UvArgs& a) {
   o.bcqn_cure = parse_bcqn_cure(a.bcqn_cure);
   o.bcqn_blend = parse_bcqn_blend(a.bcqn_blend);
   o.krylov = krylov_options(a.krylov);
-  o.dot_krylov = !a.no_krylov;
   if (a.init == "uniform" || a.init == "tutte")
     o.initial = uv::InitialWeights::kUniform;
   else if (a.init != "cotan")
@@ -188,8 +186,6 @@ void add_uv_command(CLI::App& app) {
                   "(refused where PCG runs: nks, dot with Krylov acceleration)");
   add_bcqn_options(*cmd, args.bcqn_cure, args.bcqn_blend);
   add_krylov_options(*cmd, args.krylov);
-  cmd->add_flag("--no-krylov", args.no_krylov,
-                "dot: no Krylov acceleration with two or more subdomains (default: on with the symmetric merge)");
   cmd->add_flag("--quiet", args.quiet, "no progress output on stderr");
   cmd->add_flag("--no-pictures", args.no_pictures, "do not render OUT_layout.png / OUT_checker.png");
   cmd->add_flag("--no-records", args.no_records, "leave the per-iteration records out of summary.json");

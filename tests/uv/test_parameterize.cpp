@@ -234,40 +234,32 @@ TEST_CASE("the pinned DOFs never move, also under DOT's coarse level") {
   }
 }
 
-TEST_CASE("dot with two or more subdomains and the symmetric merge runs Krylov-accelerated by default; nks runs PCG") {
+TEST_CASE("dot runs PCG on its subdomains only when given Krylov options; nks always") {
   const mesh::SurfaceMesh cat = mesh::read_surface(kCat);
-  auto run = [&](const std::string& method, int subdomains, bool dot_krylov, bool symmetric_merge) {
+  auto run = [&](const std::string& method, int subdomains, std::optional<dd_opt::KrylovOptions> krylov) {
     uv::UvOptions o;
     o.method = method;
     o.subdomains = subdomains;
-    o.dot_krylov = dot_krylov;
-    o.symmetric_merge = symmetric_merge;
+    o.krylov = krylov;
     const uv::UvResult r = uv::parameterize(cat, o);
     INFO(r.summary.brief_report());
     CHECK(r.summary.converged());
     CHECK(r.max_flipped_iterate == 0);
     return r;
   };
-  const uv::UvResult accelerated = run("dot", 4, true, true);
+  const uv::UvResult accelerated = run("dot", 4, dd_opt::KrylovOptions{});
   CHECK(accelerated.summary.krylov_iterations > 0);
   REQUIRE(accelerated.krylov);
-  CHECK(accelerated.krylov->max_iterations == dd_opt::KrylovOptions{}.max_iterations);
-  CHECK(uv::to_json(accelerated, uv::UvOptions{}, false).at("krylov").at("max_iterations") ==
+  uv::UvOptions given;
+  given.krylov = dd_opt::KrylovOptions{};
+  CHECK(uv::to_json(accelerated, given, false).at("krylov").at("max_iterations") ==
         dd_opt::KrylovOptions{}.max_iterations);
-  for (const auto& plain : {run("dot", 4, false, true), run("dot", 4, true, false), run("dot", 1, true, true)}) {
+  for (const auto& plain : {run("dot", 4, std::nullopt), run("dot", 1, dd_opt::KrylovOptions{})})
     CHECK(plain.summary.krylov_iterations == 0);
-    CHECK(!plain.krylov);
-  }
-  const uv::UvResult nks = run("nks", 4, true, true);
+  const uv::UvResult nks = run("nks", 4, std::nullopt);
   CHECK(nks.summary.krylov_iterations > nks.summary.iterations);
-  CHECK(nks.krylov);
-
-  uv::UvOptions contradiction;
-  contradiction.dot_krylov = false;
-  contradiction.krylov = dd_opt::KrylovOptions{};
-  std::string error;
-  CHECK_FALSE(contradiction.validate(&error));
-  CHECK(error.find("dot_krylov") != std::string::npos);
+  REQUIRE(nks.krylov);
+  CHECK(nks.krylov->max_iterations == dd_opt::KrylovOptions{}.max_iterations);
 }
 
 TEST_CASE("a callback that returns false ends the solve at that iterate as user_abort") {

@@ -161,8 +161,6 @@ bool UvOptions::validate(std::string* error) const {
   if (!(refresh_energy_drop >= 0.0 && refresh_energy_drop < 1.0)) return fail("refresh_energy_drop must be in [0, 1)");
   if (method.empty()) return fail("method must not be empty");
   if (std::string why; krylov && !krylov->validate(&why)) return fail(why);
-  if (krylov && method == "dot" && !dot_krylov)
-    return fail("krylov is set for dot, but dot_krylov is false (--no-krylov)");
   return true;
 }
 
@@ -284,10 +282,9 @@ UvResult parameterize(const mesh::SurfaceMesh& mesh, const UvOptions& options, c
     context.constant_matrix_components = 2;
   }
   // BCQN's choices go to the registry as given, which refuses them for another method.
-  // PCG by default where it pays (UvOptions::dot_krylov) and for nks, recorded in the result.
+  // nks's default made explicit, so that the result records what it ran with.
   context.krylov = options.krylov;
-  const bool accelerated_dot = options.method == "dot" && options.dot_krylov && parts > 1 && options.symmetric_merge;
-  if (!context.krylov && (accelerated_dot || options.method == "nks")) context.krylov = KrylovOptions{};
+  if (!context.krylov && options.method == "nks") context.krylov = KrylovOptions{};
   result.krylov = context.krylov;
   context.bcqn.cure = options.bcqn_cure;
   context.bcqn.blend = options.bcqn_blend;

@@ -111,15 +111,12 @@ struct UvOptions {
   /// BCQN's scale, λ_max(L)/A from the rest Laplacian L and the total surface area A.
   bool bcqn_cure = true;
   BcqnBlend bcqn_blend = BcqnBlend::kAdaptive;
-  /// PCG on the decomposed operator (`MethodSettings::krylov`): dot's Krylov acceleration,
-  /// nks's Newton solves. Unset: `KrylovOptions{}` where `dot_krylov` applies and for nks;
-  /// otherwise none. Refused for the other methods.
+  /// PCG on the decomposed operator (`MethodSettings::krylov`): dot's Krylov acceleration
+  /// (unset: none), nks's Newton solves (unset: `KrylovOptions{}`). Refused for the other
+  /// methods. With 8 and 32 subdomains it keeps dot's iterations near one subdomain's on
+  /// camelhead and bimba (44-74 against 950-3,562), but not on lucy's Tutte start, so it is not
+  /// dot's default.
   std::optional<KrylovOptions> krylov;
-  /// dot with two or more subdomains and the symmetric merge accelerates its decomposed
-  /// operator by PCG (`krylov`), which keeps its iterations near one subdomain's: camelhead and
-  /// bimba at CN 1e-5 with 8 and 32 subdomains took 44-74 iterations with it against 950-3,562
-  /// without, 1.7-14x faster on 2 cores. false: the single round of back-solves (the original).
-  bool dot_krylov = true;
   /// Called after every iteration with its record and the current UV map (n × 2); solvers never
   /// print, so this is where a caller watches progress. Returning false ends the solve there
   /// (termination user_abort; the result is that iterate). May be empty.
